@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(strider VERSION 0.1.0 DESCRIPTION "Networked humanoid motion server" LANGUAGES CXX)
+
+option(STRIDER_BUILD_TESTS "Build the Catch2 tests" ON)
+option(STRIDER_BUILD_BENCH "Build the benchmarks (needs Orocos KDL)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings as a target that every project target links, not as global flags.
+add_library(strider_warnings INTERFACE)
+target_compile_options(strider_warnings INTERFACE -Wall -Wextra -Wpedantic)
+add_library(strider::warnings ALIAS strider_warnings)
+
+find_package(glm REQUIRED)
+find_package(tinyxml2 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(motion)
+add_subdirectory(cli)
+
+if(STRIDER_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(STRIDER_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,20 @@
+# strider::motion — skeletons, kinematics and motion; no networking, no JSON.
+
+file(READ "${PROJECT_SOURCE_DIR}/models/little.xml" LITTLE_HUMANOID_XML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models/little.xml")
+configure_file(src/little_humanoid_xml.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/little_humanoid_xml.h" @ONLY)
+
+add_library(strider_motion
+  src/default_humanoid.cpp
+  src/humanoid_xml.cpp
+  src/joint_limits.cpp
+  src/pose.cpp
+  src/skeleton.cpp
+)
+add_library(strider::motion ALIAS strider_motion)
+target_compile_features(strider_motion PUBLIC cxx_std_20)
+target_include_directories(strider_motion
+  PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+  PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
+target_link_libraries(strider_motion PUBLIC glm::glm PRIVATE tinyxml2::tinyxml2 strider::warnings)
+set_target_properties(strider_motion PROPERTIES OUTPUT_NAME strider_motion POSITION_INDEPENDENT_CODE ON)

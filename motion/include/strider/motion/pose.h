@@ -1,0 +1,44 @@
+#pragma once
+// A pose of a skeleton and its forward kinematics. Frames and units: skeleton.h.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "strider/motion/skeleton.h"
+
+namespace strider::motion {
+
+// Root translation plus one local rotation per joint, in skeleton order. The root's world position
+// is its rest centre plus root_translation; each joint's rotation is relative to its parent's frame
+// and turns about the joint's centre. The identity everywhere is the rest pose.
+struct Pose {
+  glm::dvec3 root_translation{0.0};      // humanoid frame, model units
+  std::vector<glm::dquat> local_rotations;  // unit quaternions
+
+  explicit Pose(const Skeleton& skeleton);
+};
+
+// Every joint's world position and orientation; sized once, reused by every FK call.
+struct WorldPose {
+  std::vector<glm::dvec3> positions;     // humanoid frame, model units
+  std::vector<glm::dquat> orientations;  // joint frame to humanoid frame
+
+  explicit WorldPose(const Skeleton& skeleton);
+};
+
+// Why `pose` is not a valid pose of `skeleton` (count, non-finite values, non-unit rotations beyond
+// 1e-6), or nothing when it is.
+std::optional<std::string> validate_pose(const Skeleton& skeleton, const Pose& pose);
+
+// Forward kinematics: fills `world` from `pose`. Allocates nothing. Throws std::invalid_argument when
+// `pose` or `world` is not sized for `skeleton`; values are not checked (validate_pose does that).
+void forward_kinematics(const Skeleton& skeleton, const Pose& pose, WorldPose& world);
+
+// The world position of site number `site` of skeleton.sites(), after forward_kinematics.
+glm::dvec3 site_position(const Skeleton& skeleton, const WorldPose& world, int site);
+
+}  // namespace strider::motion

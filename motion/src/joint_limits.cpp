@@ -1,0 +1,65 @@
+#include "strider/motion/joint_limits.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <glm/mat3x3.hpp>
+
+namespace strider::motion {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+glm::dquat axis_rotation(double angle, const glm::dvec3& axis) {
+  const double half = 0.5 * angle;
+  const glm::dvec3 v = axis * std::sin(half);
+  return {std::cos(half), v.x, v.y, v.z};
+}
+
+double wrap_angle(double angle) {
+  double wrapped = std::remainder(angle, 2.0 * pi);
+  return wrapped <= -pi ? wrapped + 2.0 * pi : wrapped;
+}
+
+// Whether angle + 2*pi*k lies in [lower - tolerance, upper + tolerance] for some integer k.
+bool angle_in_range(double angle, const AngleRange& range, double tolerance) {
+  const double lowest = range.lower - tolerance;
+  const double k = std::ceil((lowest - angle) / (2.0 * pi));
+  return angle + 2.0 * pi * k <= range.upper + tolerance;
+}
+
+bool euler_within(const JointLimits& limits, const glm::dvec3& euler, double tolerance) {
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto& range = limits.per_axis[axis];
+    if (range && !angle_in_range(euler[axis], *range, tolerance)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+glm::dquat rotation_from_euler(const glm::dvec3& euler_xyz) {
+  return axis_rotation(euler_xyz.x, {1, 0, 0}) * axis_rotation(euler_xyz.y, {0, 1, 0}) *
+         axis_rotation(euler_xyz.z, {0, 0, 1});
+}
+
+glm::dvec3 euler_from_rotation(const glm::dquat& rotation) {
+  const glm::dmat3 m = glm::mat3_cast(rotation);  // column-major: m[column][row]
+  const auto r = [&m](int row, int column) { return m[column][row]; };
+  const double cos_y = std::hypot(r(0, 0), r(0, 1));
+  const double y = std::atan2(r(0, 2), cos_y);
+  if (cos_y < 1e-12) return {std::atan2(r(2, 1), r(1, 1)), y, 0.0};  // gimbal lock: put all of x+z in x
+  return {std::atan2(-r(1, 2), r(2, 2)), y, std::atan2(-r(0, 1), r(0, 0))};
+}
+
+glm::dvec3 alternate_euler(const glm::dvec3& euler_xyz) {
+  return {wrap_angle(euler_xyz.x + pi), wrap_angle(pi - euler_xyz.y), wrap_angle(euler_xyz.z + pi)};
+}
+
+bool within_limits(const JointLimits& limits, const glm::dquat& rotation, double tolerance) {
+  if (!limits.any()) return true;
+  const glm::dvec3 euler = euler_from_rotation(rotation);
+  return euler_within(limits, euler, tolerance) || euler_within(limits, alternate_euler(euler), tolerance);
+}
+
+}  // namespace strider::motion
