@@ -1,0 +1,28 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+add_library(strider_test_main OBJECT test_main.cpp)
+target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
+
+add_executable(motion_tests
+  motion/forward_kinematics_test.cpp
+  motion/humanoid_xml_test.cpp
+  motion/joint_limits_test.cpp
+  motion/skeleton_test.cpp
+)
+target_link_libraries(motion_tests PRIVATE strider_test_main strider::motion strider::warnings)
+target_compile_definitions(motion_tests PRIVATE
+  STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+catch_discover_tests(motion_tests)
+
+# Replaces global operator new to count allocations, so it is a program of its own.
+add_executable(no_allocation_tests no_allocation_test.cpp)
+target_link_libraries(no_allocation_tests PRIVATE strider_test_main strider::motion strider::warnings)
+catch_discover_tests(no_allocation_tests)
+
+add_executable(cli_tests cli/strider_cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE strider_test_main nlohmann_json::nlohmann_json strider::warnings)
+target_compile_definitions(cli_tests PRIVATE
+  STRIDER_CLI="$<TARGET_FILE:strider>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+add_dependencies(cli_tests strider)
+catch_discover_tests(cli_tests)

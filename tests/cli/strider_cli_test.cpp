@@ -1,0 +1,103 @@
+// Runs the real strider binary.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+struct Run {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+Run strider(const std::string& arguments) {
+  const std::string command = std::string(STRIDER_CLI) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+}  // namespace
+
+TEST_CASE("strider --help and every subcommand's --help succeed") {
+  for (const char* arguments : {"--help", "info --help", "fk --help"}) {
+    const Run run = strider(arguments);
+    CHECK(run.exit_code == 0);
+    CHECK_THAT(run.output, Contains("usage: strider"));
+  }
+  CHECK_THAT(strider("fk --help").output, Contains("--euler JOINT=X,Y,Z"));
+}
+
+TEST_CASE("strider info prints the embedded humanoid's tree and height") {
+  const Run run = strider("info");
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.output, Contains("humanoid  Little"));
+  CHECK_THAT(run.output, Contains("height    7.3858 model units"));
+  CHECK_THAT(run.output, Contains("      l_knee                  0.4446  2.2778  0.1441 x[0.0000, 3.0000]"));
+}
+
+TEST_CASE("strider info reads a file in a given frame") {
+  const Run run = strider(std::string("info ") + STRIDER_MODELS_DIR + "/little.xml --up -z --forward=+x");
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.output, Contains("height    7.3858 model units"));
+}
+
+TEST_CASE("strider fk prints world positions of the given pose as JSON") {
+  const Run run = strider("fk --euler l_hip=-1.5707963267948966,0,0 --root 0,1,0");
+  REQUIRE(run.exit_code == 0);
+  const auto out = nlohmann::json::parse(run.output);
+  CHECK(out["humanoid"] == "Little");
+  REQUIRE(out["joints"].size() == 25);
+  for (const auto& joint : out["joints"]) {
+    if (joint["name"] != "l_knee") continue;
+    // the thigh (0, -2.0142, 0.1446) turned forward by -pi/2 about x, then lifted by the root translation
+    CHECK(joint["position"][0].get<double>() == Approx(0.4446).margin(1e-12));
+    CHECK(joint["position"][1].get<double>() == Approx(4.2920 + 0.1446 + 1).margin(1e-12));
+    CHECK(joint["position"][2].get<double>() == Approx(-0.0005 + 2.0142).margin(1e-12));
+  }
+}
+
+TEST_CASE("strider fk samples a random pose within limits") {
+  const Run first = strider("fk --random 42");
+  REQUIRE(first.exit_code == 0);
+  CHECK(nlohmann::json::parse(first.output)["joints"].size() == 25);
+  CHECK(strider("fk --random 42").output == first.output);
+  CHECK(strider("fk --random 43").output != first.output);
+}
+
+TEST_CASE("bad arguments give a clear message and exit code 2") {
+  const auto expect_usage_error = [](const std::string& arguments, const std::string& message) {
+    const Run run = strider(arguments);
+    CHECK(run.exit_code == 2);
+    CHECK_THAT(run.output, Contains(message));
+  };
+  expect_usage_error("", "strider: missing command");
+  expect_usage_error("walk", "strider: unknown command \"walk\"");
+  expect_usage_error("fk --bogus", "strider: unknown option \"--bogus\"");
+  expect_usage_error("fk --euler", "strider: --euler: missing value");
+  expect_usage_error("fk --euler l_tail=0,0,0", "strider: --euler: no joint \"l_tail\" in Little");
+  expect_usage_error("fk --euler l_knee=1,2", "strider: --euler: expected 3 comma-separated numbers, got 2");
+  expect_usage_error("fk --euler l_knee=1,x,2", "strider: --euler: \"x\" is not a finite number");
+  expect_usage_error("fk --quat l_knee=0,0,0,0", "strider: --quat: the quaternion is zero");
+  expect_usage_error("fk --random -1", "strider: --random: \"-1\" is not a non-negative integer");
+  expect_usage_error("info --up q", "strider: --up: \"q\" is not one of +x -x +y -y +z -z");
+  expect_usage_error("info --up +y --forward -y", "--up and --forward must be perpendicular");
+  expect_usage_error("info a.xml b.xml", "strider: more than one FILE: \"b.xml\"");
+}
+
+TEST_CASE("a model that cannot be loaded exits 1 with the loader's message") {
+  const Run run = strider("info /nonexistent.xml");
+  CHECK(run.exit_code == 1);
+  CHECK_THAT(run.output, Contains("strider: /nonexistent.xml: cannot read"));
+}
