@@ -1,0 +1,291 @@
+// strider: the command-line tool. Exit codes: 0 success, 1 a model that cannot be loaded, 2 bad arguments.
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <random>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "strider/motion/default_humanoid.h"
+#include "strider/motion/humanoid_xml.h"
+#include "strider/motion/pose.h"
+
+namespace {
+
+using namespace strider::motion;
+
+constexpr const char* main_help = R"(usage: strider <command> [options]
+
+commands:
+  info [FILE]   print a humanoid's joint tree with centres, limits and body height
+  fk [FILE]     print the world position and orientation of every joint of a pose, as JSON
+
+Without FILE the embedded default humanoid (the thesis's "Little", models/little.xml) is used.
+"strider <command> --help" describes each command.
+)";
+
+constexpr const char* frame_help = R"(
+file frame options (for FILE; the embedded humanoid needs none):
+  --up AXIS        the file axis pointing up: +x -x +y -y +z -z (default +y)
+  --forward AXIS   the file axis the humanoid faces (default +z)
+  --scale S        model units per file unit (default 1)
+  The thesis's Little file is read with --up -z --forward +x.
+)";
+
+constexpr const char* info_help = R"(usage: strider info [FILE] [file frame options]
+
+Prints the humanoid's name, author, joint count, body height (model units) and its joint tree:
+each joint's rest centre in the humanoid frame (+Y up, +Z forward, +X the humanoid's left) and
+its limits in radians about x, y, z (Euler order R = Rx * Ry * Rz).
+)";
+
+constexpr const char* fk_help = R"(usage: strider fk [FILE] [file frame options] [pose options]
+
+Prints, as JSON, every joint's world position (humanoid frame, model units) and world orientation
+(a unit quaternion [w, x, y, z]) for the pose given by the options; without them, the rest pose.
+
+pose options:
+  --root X,Y,Z          root translation from its rest centre, model units
+  --euler JOINT=X,Y,Z   local rotation of JOINT as Euler angles in radians, R = Rx * Ry * Rz
+  --quat JOINT=W,X,Y,Z  local rotation of JOINT as a quaternion (normalised for you)
+  --random SEED         a random pose: every limited axis at a uniform angle within its limits
+)";
+
+struct UsageError {
+  std::string message;
+};
+
+struct Arguments {
+  std::optional<std::string> file;
+  FileFrame frame;
+  std::vector<std::pair<std::string, std::string>> options;  // pose options, in order
+  bool help = false;
+};
+
+std::vector<double> parse_list(std::string_view text, std::size_t count, std::string_view option) {
+  std::vector<double> values;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string_view token = text.substr(at, comma - at);
+    double value = 0.0;
+    const auto [end, status] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (status != std::errc() || end != token.data() + token.size() || token.empty() || !std::isfinite(value)) {
+      throw UsageError{std::string(option) + ": \"" + std::string(token) + "\" is not a finite number"};
+    }
+    values.push_back(value);
+    at = comma + 1;
+  }
+  if (values.size() != count) {
+    throw UsageError{std::string(option) + ": expected " + std::to_string(count) + " comma-separated numbers, got " +
+                     std::to_string(values.size())};
+  }
+  return values;
+}
+
+Arguments parse_arguments(std::span<char*> args, std::initializer_list<std::string_view> pose_options) {
+  Arguments parsed;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string_view arg = args[i];
+    if (arg == "--help" || arg == "-h") {
+      parsed.help = true;
+      continue;
+    }
+    if (!arg.starts_with("--")) {
+      if (parsed.file) throw UsageError{"more than one FILE: \"" + std::string(arg) + "\""};
+      parsed.file = std::string(arg);
+      continue;
+    }
+    const auto equals = arg.find('=');
+    const std::string name(arg.substr(0, equals));
+    const bool is_pose_option = std::find(pose_options.begin(), pose_options.end(), name) != pose_options.end();
+    if (name != "--up" && name != "--forward" && name != "--scale" && !is_pose_option) {
+      throw UsageError{"unknown option \"" + name + "\""};
+    }
+    std::string value;
+    if (equals != std::string_view::npos) {
+      value = std::string(arg.substr(equals + 1));
+    } else {
+      if (i + 1 == args.size()) throw UsageError{name + ": missing value"};
+      value = args[++i];
+    }
+    if (name == "--up" || name == "--forward") {
+      SignedAxis axis{};
+      if (!parse_signed_axis(value, axis)) throw UsageError{name + ": \"" + value + "\" is not one of +x -x +y -y +z -z"};
+      (name == "--up" ? parsed.frame.up : parsed.frame.forward) = axis;
+    } else if (name == "--scale") {
+      parsed.frame.scale = parse_list(value, 1, name)[0];
+    } else {
+      parsed.options.emplace_back(name, value);
+    }
+  }
+  if (!is_valid(parsed.frame)) throw UsageError{"--up and --forward must be perpendicular, --scale positive"};
+  return parsed;
+}
+
+std::optional<SharedSkeleton> load(const Arguments& args) {
+  if (!args.file) return little_humanoid();
+  auto raw = read_humanoid_xml_file(*args.file, args.frame);
+  if (!raw) {
+    std::cerr << "strider: " << raw.error().message << "\n";
+    return std::nullopt;
+  }
+  auto skeleton = Skeleton::build(raw.value());
+  if (!skeleton) {
+    std::cerr << "strider: " << skeleton.error().message << "\n";
+    return std::nullopt;
+  }
+  return std::make_shared<const Skeleton>(std::move(skeleton).value());
+}
+
+std::string format_limits(const JointLimits& limits) {
+  std::string text;
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto& range = limits.per_axis[axis];
+    if (!range) continue;
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, " %c[%.4f, %.4f]", "xyz"[axis], range->lower, range->upper);
+    text += buffer;
+  }
+  return text;
+}
+
+int run_info(const Skeleton& skeleton) {
+  std::printf("humanoid  %s\nauthor    %s\njoints    %zu\nheight    %.4f model units\n", skeleton.name().c_str(),
+              skeleton.author().c_str(), skeleton.joint_count(), skeleton.body_height());
+  std::printf("frame     +Y up, +Z forward, +X the humanoid's left; limits in radians, R = Rx * Ry * Rz\n\n");
+  std::vector<int> depth(skeleton.joint_count(), 0);
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    const int parent = skeleton.parents()[i];
+    depth[i] = parent == no_parent ? 0 : depth[parent] + 1;
+    const glm::dvec3& c = skeleton.rest_centres()[i];
+    const std::string label = std::string(2 * depth[i], ' ') + skeleton.joint_names()[i];
+    std::printf("%-28s % .4f % .4f % .4f%s\n", label.c_str(), c.x, c.y, c.z,
+                format_limits(skeleton.limits()[i]).c_str());
+  }
+  for (const Site& site : skeleton.sites()) {
+    std::printf("site %s on %s\n", site.name.c_str(), skeleton.joint_names()[site.joint].c_str());
+  }
+  return 0;
+}
+
+int joint_index(const Skeleton& skeleton, std::string_view name, std::string_view option) {
+  const auto index = skeleton.find_joint(name);
+  if (!index) throw UsageError{std::string(option) + ": no joint \"" + std::string(name) + "\" in " + skeleton.name()};
+  return *index;
+}
+
+void set_random_pose(const Skeleton& skeleton, const std::string& seed_text, Pose& pose) {
+  std::uint64_t seed = 0;
+  const auto [end, status] = std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
+  if (status != std::errc() || end != seed_text.data() + seed_text.size()) {
+    throw UsageError{"--random: \"" + seed_text + "\" is not a non-negative integer"};
+  }
+  std::mt19937_64 random(seed);
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    glm::dvec3 euler(0.0);
+    for (int axis = 0; axis < 3; ++axis) {
+      if (const auto& range = skeleton.limits()[i].per_axis[axis]) {
+        euler[axis] = std::uniform_real_distribution<double>(range->lower, range->upper)(random);
+      }
+    }
+    pose.local_rotations[i] = rotation_from_euler(euler);
+  }
+}
+
+Pose build_pose(const Skeleton& skeleton, const Arguments& args) {
+  Pose pose(skeleton);
+  for (const auto& [option, value] : args.options) {
+    if (option == "--random") {
+      set_random_pose(skeleton, value, pose);
+      continue;
+    }
+    if (option == "--root") {
+      const auto v = parse_list(value, 3, option);
+      pose.root_translation = {v[0], v[1], v[2]};
+      continue;
+    }
+    const auto equals = value.find('=');
+    if (equals == std::string::npos) throw UsageError{option + ": expected JOINT=values, got \"" + value + "\""};
+    const int joint = joint_index(skeleton, value.substr(0, equals), option);
+    const std::string_view numbers = std::string_view(value).substr(equals + 1);
+    if (option == "--euler") {
+      const auto v = parse_list(numbers, 3, option);
+      pose.local_rotations[joint] = rotation_from_euler({v[0], v[1], v[2]});
+    } else {
+      const auto v = parse_list(numbers, 4, option);
+      const glm::dquat q(v[0], v[1], v[2], v[3]);
+      if (glm::length(q) < 1e-12) throw UsageError{option + ": the quaternion is zero"};
+      pose.local_rotations[joint] = glm::normalize(q);
+    }
+  }
+  return pose;
+}
+
+int run_fk(const Skeleton& skeleton, const Pose& pose) {
+  WorldPose world(skeleton);
+  forward_kinematics(skeleton, pose, world);
+  // One joint a line: readable, and still one JSON document.
+  const glm::dvec3& t = pose.root_translation;
+  std::cout << "{\"humanoid\": " << nlohmann::json(skeleton.name()).dump()
+            << ",\n \"frame\": \"+Y up, +Z forward, +X left; model units\",\n \"root_translation\": "
+            << nlohmann::json({t.x, t.y, t.z}).dump() << ",\n \"joints\": [\n";
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    const glm::dvec3& p = world.positions[i];
+    const glm::dquat& q = world.orientations[i];
+    nlohmann::ordered_json joint = {{"name", skeleton.joint_names()[i]},
+                                    {"position", {p.x, p.y, p.z}},
+                                    {"orientation", {q.w, q.x, q.y, q.z}}};
+    std::cout << "  " << joint.dump() << (i + 1 < skeleton.joint_count() ? ",\n" : "\n");
+  }
+  std::cout << " ]}\n";
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  if (argc < 2) throw UsageError{"missing command"};
+  const std::string_view command = argv[1];
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::cout << main_help;
+    return 0;
+  }
+  const std::span<char*> rest(argv + 2, static_cast<std::size_t>(argc - 2));
+  if (command == "info") {
+    const Arguments args = parse_arguments(rest, {});
+    if (args.help) {
+      std::cout << info_help << frame_help;
+      return 0;
+    }
+    const auto skeleton = load(args);
+    return skeleton ? run_info(**skeleton) : 1;
+  }
+  if (command == "fk") {
+    const Arguments args = parse_arguments(rest, {"--root", "--euler", "--quat", "--random"});
+    if (args.help) {
+      std::cout << fk_help << frame_help;
+      return 0;
+    }
+    const auto skeleton = load(args);
+    return skeleton ? run_fk(**skeleton, build_pose(**skeleton, args)) : 1;
+  }
+  throw UsageError{"unknown command \"" + std::string(command) + "\""};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& error) {
+    std::cerr << "strider: " << error.message << "\n" << "run \"strider --help\" for usage\n";
+    return 2;
+  }
+}
