@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages strider builds, tests and benchmarks with. Idempotent: packages
+# already present are skipped, and apt-get runs (update first) only when something is missing.
+set -euo pipefail
+
+packages=(
+  g++ cmake make
+  libboost1.81-dev nlohmann-json3-dev libtinyxml2-dev libglm-dev catch2
+  liborocos-kdl-dev  # benchmarks and cross-checks only: the peer we measure against
+)
+
+missing=()
+for package in "${packages[@]}"; do
+  if [[ $(dpkg-query -W -f='${Status}' "$package" 2>/dev/null) != "install ok installed" ]]; then
+    missing+=("$package")
+  fi
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo=()
+if ((EUID != 0)); then sudo=(sudo); fi
+"${sudo[@]}" apt-get update -q
+DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
