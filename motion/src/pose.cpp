@@ -34,6 +34,13 @@ std::optional<std::string> validate_pose(const Skeleton& skeleton, const Pose& p
   return std::nullopt;
 }
 
+std::optional<int> first_limit_violation(const Skeleton& skeleton, const Pose& pose, double tolerance) {
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    if (!within_limits(skeleton.limits()[i], pose.local_rotations[i], tolerance)) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
 void forward_kinematics(const Skeleton& skeleton, const Pose& pose, WorldPose& world) {
   const std::size_t count = skeleton.joint_count();
   if (pose.local_rotations.size() != count || world.positions.size() != count ||

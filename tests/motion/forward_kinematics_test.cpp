@@ -216,3 +216,14 @@ TEST_CASE("sites move with their joint") {
   forward_kinematics(skeleton.value(), pose, world);
   CHECK(distance(site_position(skeleton.value(), world, 0), glm::dvec3(-1, 1, 0)) < 1e-15);
 }
+
+TEST_CASE("a pose names its first joint outside its limits") {
+  const Skeleton& little = *little_humanoid();
+  Pose pose(little);
+  CHECK_FALSE(first_limit_violation(little, pose).has_value());
+  const int knee = index_of(little, "l_knee");
+  pose.local_rotations[knee] = rotation_from_euler({-0.2, 0, 0});  // hyperextended: the knee's x is in [0, 3]
+  CHECK(first_limit_violation(little, pose) == knee);
+  pose.local_rotations[knee] = rotation_from_euler({1.2, 0, 0});
+  CHECK_FALSE(first_limit_violation(little, pose).has_value());
+}

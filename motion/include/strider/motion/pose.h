@@ -34,6 +34,10 @@ struct WorldPose {
 // 1e-6), or nothing when it is.
 std::optional<std::string> validate_pose(const Skeleton& skeleton, const Pose& pose);
 
+// The first joint (skeleton order) whose local rotation is outside its limits by more than
+// `tolerance` radians, or nothing when the whole pose is within limits. See joint_limits.h.
+std::optional<int> first_limit_violation(const Skeleton& skeleton, const Pose& pose, double tolerance = 1e-9);
+
 // Forward kinematics: fills `world` from `pose`. Allocates nothing. Throws std::invalid_argument when
 // `pose` or `world` is not sized for `skeleton`; values are not checked (validate_pose does that).
 void forward_kinematics(const Skeleton& skeleton, const Pose& pose, WorldPose& world);
