@@ -59,7 +59,12 @@ glm::dvec3 alternate_euler(const glm::dvec3& euler_xyz) {
 bool within_limits(const JointLimits& limits, const glm::dquat& rotation, double tolerance) {
   if (!limits.any()) return true;
   const glm::dvec3 euler = euler_from_rotation(rotation);
-  return euler_within(limits, euler, tolerance) || euler_within(limits, alternate_euler(euler), tolerance);
+  if (euler_within(limits, euler, tolerance)) return true;
+  // The other branch only where y's own range reaches past +-pi/2; with y free it would let the free
+  // axes undo any limit on x or z (Rx(-a) = Rx(pi - a) Ry(pi) Rz(pi)).
+  const auto& y = limits[Axis::y];
+  const bool y_reaches_past_lock = y && (y->lower < -pi / 2 || y->upper > pi / 2);
+  return y_reaches_past_lock && euler_within(limits, alternate_euler(euler), tolerance);
 }
 
 }  // namespace strider::motion

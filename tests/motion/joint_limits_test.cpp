@@ -97,3 +97,10 @@ TEST_CASE("limits beyond pi wrap around the circle") {
   CHECK(within_limits(limits, rotation_from_euler({3.3, 0, 0})));
   CHECK_FALSE(within_limits(limits, rotation_from_euler({2.0, 0, 0})));
 }
+
+TEST_CASE("free axes do not excuse a limited one") {
+  // Rx(-0.2) is also Rx(pi - 0.2) Ry(pi) Rz(pi); with y and z free that must not pass a knee's x limit.
+  JointLimits knee;
+  knee[Axis::x] = AngleRange{0.0, 3.0};
+  CHECK_FALSE(within_limits(knee, rotation_from_euler({-0.2, 0, 0})));
+}

@@ -43,8 +43,9 @@ glm::dvec3 euler_from_rotation(const glm::dquat& rotation);
 // The other Euler triple of the same rotation: (x + pi, pi - y, z + pi), wrapped to (-pi, pi].
 glm::dvec3 alternate_euler(const glm::dvec3& euler_xyz);
 
-// Whether some Euler triple of `rotation` (either branch, any multiple of 2*pi) lies within every
-// limited axis, each range widened by `tolerance` radians.
+// Whether the Euler angles of `rotation` lie within every limited axis, each range widened by
+// `tolerance` radians and each angle taken modulo 2*pi. The angles are those of euler_from_rotation;
+// where y's range reaches past +-pi/2, the alternate triple may fit instead.
 bool within_limits(const JointLimits& limits, const glm::dquat& rotation, double tolerance = 1e-9);
 
 }  // namespace strider::motion
