@@ -6,8 +6,11 @@ configure_file(src/little_humanoid_xml.h.in "${CMAKE_CURRENT_BINARY_DIR}/generat
 
 add_library(strider_motion
   src/default_humanoid.cpp
+  src/circle_constraints.cpp
   src/humanoid_xml.cpp
+  src/jacobian_ik.cpp
   src/joint_limits.cpp
+  src/limb_ik.cpp
   src/pose.cpp
   src/skeleton.cpp
 )

@@ -7,7 +7,9 @@ target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
 add_executable(motion_tests
   motion/forward_kinematics_test.cpp
   motion/humanoid_xml_test.cpp
+  motion/jacobian_ik_test.cpp
   motion/joint_limits_test.cpp
+  motion/limb_ik_test.cpp
   motion/skeleton_test.cpp
 )
 target_link_libraries(motion_tests PRIVATE strider_test_main strider::motion strider::warnings)
@@ -26,3 +28,4 @@ target_compile_definitions(cli_tests PRIVATE
   STRIDER_CLI="$<TARGET_FILE:strider>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 add_dependencies(cli_tests strider)
 catch_discover_tests(cli_tests)
+

@@ -46,7 +46,7 @@ glm::dquat rotation_from_euler(const glm::dvec3& euler_xyz) {
 glm::dvec3 euler_from_rotation(const glm::dquat& rotation) {
   const glm::dmat3 m = glm::mat3_cast(rotation);  // column-major: m[column][row]
   const auto r = [&m](int row, int column) { return m[column][row]; };
-  const double cos_y = std::hypot(r(0, 0), r(0, 1));
+  const double cos_y = std::sqrt(r(0, 0) * r(0, 0) + r(0, 1) * r(0, 1));
   const double y = std::atan2(r(0, 2), cos_y);
   if (cos_y < 1e-12) return {std::atan2(r(2, 1), r(1, 1)), y, 0.0};  // gimbal lock: put all of x+z in x
   return {std::atan2(-r(1, 2), r(2, 2)), y, std::atan2(-r(0, 1), r(0, 0))};

@@ -1,0 +1,188 @@
+#pragma once
+// Analytical inverse kinematics of a human-arm-like limb, after IKAN's SRS method (Tolani, Goswami
+// and Badler, "Real-time inverse kinematics techniques for anthropomorphic limbs", 2000).
+//
+// A limb is three joints of a skeleton, each the parent of the next: a 3-DOF root (shoulder, hip),
+// a 1-DOF middle joint (elbow, knee) turning about one hinge axis, and a 3-DOF end (wrist, ankle).
+// Frames and units are those of skeleton.h. Goals are given in world (the humanoid frame of the
+// pose's root) or in the limb root's parent frame (the frame the root's local rotation is in).
+//
+// The hinge angle follows from the root-to-goal distance in closed form. What is left is the
+// swivel angle psi of the middle joint about the root->goal axis. psi = 0 is the swivel at which the
+// hinge axis lies closest to its rest direction, so the bent limb lies in the plane it bends in at
+// rest (a knee points forward, an elbow back); psi grows by the right-hand rule about root->goal.
+// Joint limits (joint_limits.h) become feasible psi arcs, found in closed form: every limit boundary
+// is an equation a*cos(psi) + b*sin(psi) + c = 0.
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec3.hpp>
+
+#include "strider/motion/detail/circle_constraints.h"
+#include "strider/motion/pose.h"
+#include "strider/motion/result.h"
+#include "strider/motion/skeleton.h"
+
+namespace strider::motion {
+
+enum class Limb { left_arm, right_arm, left_leg, right_leg };
+
+enum class GoalFrame {
+  world,         // the humanoid frame of the pose (root translation and all ancestors applied)
+  chain_parent,  // the frame of the limb root's parent joint
+};
+
+enum class GoalKind {
+  position,  // the end joint's centre at `position`; the end joint keeps its local rotation
+  pose,      // and the end joint's frame at `orientation`
+  aim,       // and the end joint's `aim_axis` pointing at `aim_target`, turning the end frame as
+             // little as possible from the input pose's
+};
+
+struct LimbGoal {
+  GoalKind kind = GoalKind::position;
+  GoalFrame frame = GoalFrame::world;
+  glm::dvec3 position{0.0};                      // end joint centre, model units
+  glm::dquat orientation{1.0, 0.0, 0.0, 0.0};    // pose: end joint frame to the goal frame, unit
+  glm::dvec3 aim_axis{0.0, 0.0, 1.0};            // aim: a direction in the end joint's local frame
+  glm::dvec3 aim_target{0.0};                    // aim: a point in the goal frame
+};
+
+enum class SwivelMode {
+  angle,      // psi = `angle`, or the feasible psi nearest it
+  pole,       // the middle joint points toward `pole` (a point in the goal frame), or as near as limits let
+  automatic,  // the middle of the largest feasible psi arc (the thesis's rule); 0 when all psi are feasible
+  closest,    // the feasible psi nearest `angle`, the previous frame's psi: no flips between frames
+};
+
+struct SwivelChoice {
+  SwivelMode mode = SwivelMode::automatic;
+  double angle = 0.0;       // radians: the wanted psi (angle) or the previous psi (closest)
+  glm::dvec3 pole{0.0};     // pole: model units, goal frame
+};
+
+struct LimbOptions {
+  SwivelChoice swivel;
+  bool enforce_limits = true;
+  double soften = 0.0;       // model units; > 0 eases the end toward full extension over this distance
+  double weight = 1.0;       // in [0, 1]: 0 keeps the input pose, 1 the solution, between them a slerp
+  double tolerance = 1e-9;   // fraction of the limb's reach within which a goal counts as reached
+};
+
+// An arc of the swivel circle, counterclockwise from start to end, radians.
+struct SwivelArc {
+  double start = 0.0;
+  double end = 0.0;  // start <= end <= start + 2*pi
+};
+
+struct SwivelArcs {
+  std::array<SwivelArc, detail::max_arcs> arcs{};
+  std::size_t count = 0;
+};
+
+enum class LimbStatus {
+  solved,        // a pose was written; see reached and limits_met
+  invalid_goal,  // a non-finite or zero-length input; the pose was left as it was
+};
+
+struct LimbSolution {
+  LimbStatus status = LimbStatus::solved;
+  bool reached = false;      // the goal is met within tolerance, within limits where enforced
+  bool limits_met = true;    // the pose respects every limit of the three joints (when enforced)
+  double residual = 0.0;     // distance from the end joint to the goal position, model units
+  double orientation_residual = 0.0;  // radians between the end frame and a pose or aim goal's
+  double swivel = 0.0;       // the chosen psi, radians in (-pi, pi]
+  double hinge_angle = 0.0;  // the middle joint's rotation about its hinge axis, radians
+  detail::ConstraintSet swivel_constraints;  // the enforced limits along psi for this goal
+
+  // The psi arcs where all enforced limits hold, in closed form: none when the limits cannot be met,
+  // one of 2*pi when every psi is feasible. Worked out on demand: a solve needs them only when the
+  // wanted psi is infeasible or the mode is automatic.
+  SwivelArcs feasible_arcs() const;
+};
+
+// The three joints' local rotations, as a batch solve returns them.
+struct LimbRotations {
+  glm::dquat root{1.0, 0.0, 0.0, 0.0};
+  glm::dquat middle{1.0, 0.0, 0.0, 0.0};
+  glm::dquat end{1.0, 0.0, 0.0, 0.0};
+};
+
+class LimbChain {
+ public:
+  // The l/r arm or leg by H-Anim names (shoulder/elbow/wrist or radiocarpal; hip/knee/ankle or talocrural).
+  static Result<LimbChain, std::string> build(SharedSkeleton skeleton, Limb limb);
+  // Any three joints, each the parent of the next.
+  static Result<LimbChain, std::string> build(SharedSkeleton skeleton, std::string_view root,
+                                              std::string_view middle, std::string_view end);
+
+  // Solves `goal` from `pose` (which supplies the ancestors' rotations for world goals, the end joint's
+  // rotation for position goals, and the start for `weight`) and writes the three joints' local
+  // rotations into `pose`. Allocates nothing.
+  LimbSolution solve(const LimbGoal& goal, const LimbOptions& options, Pose& pose) const;
+
+  // Solves each goal from the same input pose, writing rotations[i] and solutions[i]; in `closest`
+  // mode each goal starts from the previous goal's psi, as along a trajectory. Allocates nothing.
+  // Returns false, writing nothing, when the spans' sizes differ.
+  bool solve_batch(std::span<const LimbGoal> goals, const LimbOptions& options, const Pose& pose,
+                   std::span<LimbRotations> rotations, std::span<LimbSolution> solutions) const;
+
+  const Skeleton& skeleton() const { return *skeleton_; }
+  int root_joint() const { return root_; }
+  int middle_joint() const { return middle_; }
+  int end_joint() const { return end_; }
+  // The middle joint's hinge axis in its local frame: the rest bend axis, or its one limited axis
+  // when the limb is straight at rest, or x.
+  const glm::dvec3& hinge_axis() const { return hinge_axis_; }
+  // Longest and shortest root-to-end distances the hinge (within its limits) allows, model units.
+  double max_reach() const { return max_reach_; }
+  double min_reach() const { return min_reach_; }
+
+ private:
+  struct HingeChoices;
+  struct ParentFrame;
+  struct SwivelSetup;
+
+  LimbChain() = default;
+  ParentFrame parent_frame(GoalFrame frame, const Pose& pose) const;
+  HingeChoices choose_hinge(double distance, bool enforce_limits) const;
+  double softened(double distance, const LimbOptions& options) const;
+  void set_up_swivel(const detail::Direction& hinge_angle, const glm::dvec3& goal_axis, GoalKind kind,
+                     const glm::dmat3& end_goal, bool enforce_limits, SwivelSetup& setup,
+                     detail::ConstraintSet& constraints) const;
+  LimbSolution solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
+                               LimbRotations& rotations) const;
+
+  SharedSkeleton skeleton_;
+  int root_ = 0;
+  int middle_ = 0;
+  int end_ = 0;
+  std::vector<int> ancestors_;     // the skeleton root .. the limb root's parent, in that order
+  glm::dvec3 root_offset_{0.0};   // the root's centre in its parent's frame
+  glm::dvec3 upper_{0.0};         // root centre to middle centre, root local frame
+  glm::dvec3 lower_{0.0};         // middle centre to end centre, middle local frame
+  glm::dvec3 hinge_axis_{1.0, 0.0, 0.0};
+  // |upper + R_hinge(theta) lower|^2 = distance_a + distance_b cos(theta) + distance_c sin(theta)
+  double distance_a_ = 0.0;
+  double distance_b_ = 0.0;
+  double distance_c_ = 0.0;
+  double distance_amplitude_ = 0.0;  // sqrt(b^2 + c^2)
+  detail::Direction longest_hinge_;  // the hinge angle of the longest reach, atan2(c, b)
+  double rest_side_ = 1.0;        // which of the two hinge solutions bends the way the rest pose does
+  detail::LimitBounds root_bounds_;
+  detail::LimitBounds end_bounds_;
+  detail::ConstraintSet hinge_constraints_;  // the middle joint's limits along its hinge angle
+  detail::ArcSet hinge_arcs_;
+  double max_reach_ = 0.0;
+  double min_reach_ = 0.0;
+  double reach_ = 0.0;            // |upper| + |lower|
+};
+
+}  // namespace strider::motion

@@ -1,0 +1,526 @@
+#include "strider/motion/limb_ik.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+namespace strider::motion {
+namespace {
+
+using detail::Direction;
+using detail::RotationFamily;
+
+constexpr double pi = std::numbers::pi;
+const glm::dquat identity_rotation(1.0, 0.0, 0.0, 0.0);
+
+bool is_finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool is_finite(const glm::dquat& q) {
+  return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+}
+
+// Rot(axis, angle) * after, as a family in the angle (Rodrigues' formula):
+// cos * (I - a a^T) after + sin * [a]x after + a a^T after.
+RotationFamily turned_about(const glm::dvec3& axis, const glm::dmat3& after) {
+  RotationFamily family;
+  for (int column = 0; column < 3; ++column) {
+    family.constant[column] = axis * glm::dot(axis, after[column]);
+    family.cos_part[column] = after[column] - family.constant[column];
+    family.sin_part[column] = glm::cross(axis, after[column]);
+  }
+  return family;
+}
+
+// before * Rot(axis, angle)^T * target: the end joint's rotation as the swivel turns the root.
+RotationFamily end_rotation_family(const glm::dvec3& axis, const glm::dmat3& before, const glm::dmat3& target) {
+  const RotationFamily turned = turned_about(axis, target);  // Rot(axis, angle) * target
+  // Rot^T = cos (I - a a^T) - sin [a]x + a a^T: only the sine part changes sign.
+  return {before * turned.cos_part, -(before * turned.sin_part), before * turned.constant};
+}
+
+glm::dquat hinge_rotation(const glm::dvec3& axis, const Direction& angle) {
+  // Half-angle formulas; sin(a/2) = sin(a) / (2 cos(a/2)) is one square root fewer, but not near a = pi.
+  const double half_cos = std::sqrt(std::max(0.0, 0.5 * (1.0 + angle.c)));
+  const double half_sin = angle.c > -0.5 ? 0.5 * angle.s / half_cos
+                                         : std::copysign(std::sqrt(std::max(0.0, 0.5 * (1.0 - angle.c))), angle.s);
+  return {half_cos, axis.x * half_sin, axis.y * half_sin, axis.z * half_sin};
+}
+
+// The smallest rotation taking unit vector `from` to unit vector `to`.
+glm::dquat shortest_arc(const glm::dvec3& from, const glm::dvec3& to) {
+  const double dot = glm::dot(from, to);
+  if (dot < -1.0 + 1e-15) {
+    glm::dvec3 axis = glm::cross(from, glm::dvec3(1.0, 0.0, 0.0));
+    if (glm::length(axis) < 1e-6) axis = glm::cross(from, glm::dvec3(0.0, 1.0, 0.0));
+    axis = glm::normalize(axis);
+    return {0.0, axis.x, axis.y, axis.z};
+  }
+  const glm::dvec3 axis = glm::cross(from, to);
+  return glm::normalize(glm::dquat(1.0 + dot, axis.x, axis.y, axis.z));
+}
+
+double angle_between(const glm::dquat& a, const glm::dquat& b) {
+  const glm::dquat difference = glm::conjugate(a) * b;
+  const double half_sine = glm::length(glm::dvec3(difference.x, difference.y, difference.z));
+  // A met goal leaves a residual of rounding size: the series is exact there and spares an atan2.
+  if (half_sine < 1e-4) return 2.0 * half_sine * (1.0 + half_sine * half_sine / 6.0);
+  return 2.0 * std::atan2(half_sine, std::abs(difference.w));
+}
+
+double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+// The nearest angle to `angle` within [lower, upper], modulo 2*pi.
+double clamp_angle(double angle, const AngleRange& range) {
+  const double lifted = range.lower + std::fmod(std::fmod(angle - range.lower, 2 * pi) + 2 * pi, 2 * pi);
+  if (lifted <= range.upper) return lifted;
+  return lifted - range.upper < range.lower + 2 * pi - lifted ? range.upper : range.lower;
+}
+
+glm::dquat clamp_to_limits(const JointLimits& limits, const glm::dquat& rotation) {
+  if (within_limits(limits, rotation)) return rotation;
+  glm::dvec3 euler = euler_from_rotation(rotation);
+  for (int axis = 0; axis < 3; ++axis) {
+    if (const auto& range = limits.per_axis[axis]) euler[axis] = clamp_angle(euler[axis], *range);
+  }
+  return rotation_from_euler(euler);
+}
+
+// `v` less its part along unit `axis`, normalised; nothing when `v` lies along the axis.
+std::optional<glm::dvec3> perpendicular_part(const glm::dvec3& v, const glm::dvec3& axis) {
+  const glm::dvec3 part = v - glm::dot(v, axis) * axis;
+  const double squared = glm::dot(part, part);
+  if (squared <= 1e-18 * glm::dot(v, v)) return std::nullopt;
+  return part * (1.0 / std::sqrt(squared));
+}
+
+// Any unit vector perpendicular to unit `axis`.
+glm::dvec3 any_perpendicular(const glm::dvec3& axis) {
+  const glm::dvec3 other = std::abs(axis.x) < 0.9 ? glm::dvec3(1.0, 0.0, 0.0) : glm::dvec3(0.0, 1.0, 0.0);
+  return glm::normalize(glm::cross(axis, other));
+}
+
+double wrapped_angle(double angle) {  // to (-pi, pi]
+  if (angle > -pi && angle <= pi) return angle;
+  const double wrapped = std::remainder(angle, 2 * pi);
+  return wrapped <= -pi ? wrapped + 2 * pi : wrapped;
+}
+
+Direction rotate(const Direction& phase, double c, double s) {
+  return {c * phase.c - s * phase.s, c * phase.s + s * phase.c};
+}
+
+double dot(const Direction& a, const Direction& b) { return a.c * b.c + a.s * b.s; }
+
+Direction normalised(double c, double s) {
+  const double length = std::sqrt(c * c + s * s);
+  return length > 1e-300 ? Direction{c / length, s / length} : Direction{};
+}
+
+std::string quoted(std::string_view text) { return std::string("\"").append(text).append("\""); }
+
+std::string joint_error(const Skeleton& skeleton, std::string_view name) {
+  return "no joint " + quoted(name) + " in humanoid " + quoted(skeleton.name());
+}
+
+bool options_valid(const LimbOptions& options) {
+  return std::isfinite(options.swivel.angle) && is_finite(options.swivel.pole) && std::isfinite(options.soften) &&
+         options.soften >= 0.0 && options.weight >= 0.0 && options.weight <= 1.0 && std::isfinite(options.tolerance) &&
+         options.tolerance > 0.0;
+}
+
+bool goal_valid(const LimbGoal& goal) {
+  if (!is_finite(goal.position)) return false;
+  switch (goal.kind) {
+    case GoalKind::position: return true;
+    case GoalKind::pose: return is_finite(goal.orientation) && std::abs(glm::length(goal.orientation) - 1.0) <= 1e-6;
+    case GoalKind::aim:
+      return is_finite(goal.aim_axis) && glm::length(goal.aim_axis) > 1e-12 && is_finite(goal.aim_target) &&
+             glm::length(goal.aim_target - goal.position) > 1e-12;
+  }
+  return false;
+}
+
+}  // namespace
+
+// The hinge angles that reach a distance, preferred first: the two exact ones within limits, or the
+// one whose reach is nearest.
+struct LimbChain::HingeChoices {
+  std::array<Direction, 2> angles{};
+  std::size_t count = 0;
+  bool within_limits = true;
+};
+
+// The limb root's parent frame in world, and the root's centre in that frame.
+struct LimbChain::ParentFrame {
+  glm::dvec3 position{0.0};
+  glm::dquat orientation{1.0, 0.0, 0.0, 0.0};
+  glm::dvec3 root_position{0.0};
+};
+
+// Everything about a solve that depends on the hinge angle but not yet on the swivel.
+struct LimbChain::SwivelSetup {
+  glm::dquat middle_rotation{1.0, 0.0, 0.0, 0.0};
+  glm::dmat3 swivel_zero{1.0};  // the root rotation at swivel 0
+  glm::dvec3 frame_y{0.0};      // with the goal axis, the plane swivel angles are measured in
+  RotationFamily root_family;
+  RotationFamily end_family;    // pose and aim goals on a limited end: the end rotation that meets the goal
+};
+
+Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, Limb limb) {
+  if (!skeleton) return std::string("no skeleton");
+  const bool left = limb == Limb::left_arm || limb == Limb::left_leg;
+  const std::string side = left ? "l_" : "r_";
+  const bool arm = limb == Limb::left_arm || limb == Limb::right_arm;
+  const std::string root = side + (arm ? "shoulder" : "hip");
+  const std::string middle = side + (arm ? "elbow" : "knee");
+  std::string end = side + (arm ? "wrist" : "ankle");
+  if (!skeleton->find_joint(end)) end = side + (arm ? "radiocarpal" : "talocrural");
+  return build(std::move(skeleton), root, middle, end);
+}
+
+Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::string_view root,
+                                                std::string_view middle, std::string_view end) {
+  if (!skeleton) return std::string("no skeleton");
+  const Skeleton& s = *skeleton;
+  const auto root_index = s.find_joint(root);
+  const auto middle_index = s.find_joint(middle);
+  const auto end_index = s.find_joint(end);
+  if (!root_index) return joint_error(s, root);
+  if (!middle_index) return joint_error(s, middle);
+  if (!end_index) return joint_error(s, end);
+  if (s.parents()[*middle_index] != *root_index) {
+    return quoted(middle) + " is not a child of " + quoted(root);
+  }
+  if (s.parents()[*end_index] != *middle_index) {
+    return quoted(end) + " is not a child of " + quoted(middle);
+  }
+  LimbChain chain;
+  chain.root_ = *root_index;
+  chain.middle_ = *middle_index;
+  chain.end_ = *end_index;
+  chain.root_offset_ = s.rest_offsets()[chain.root_];
+  chain.upper_ = s.rest_offsets()[chain.middle_];
+  chain.lower_ = s.rest_offsets()[chain.end_];
+  const double upper_length = glm::length(chain.upper_);
+  const double lower_length = glm::length(chain.lower_);
+  if (upper_length < 1e-12 || lower_length < 1e-12) {
+    return "the limb " + std::string(root) + " - " + std::string(middle) + " - " + std::string(end) +
+           " has a segment of zero length";
+  }
+  chain.reach_ = upper_length + lower_length;
+
+  const glm::dvec3 bend = glm::cross(chain.upper_, chain.lower_);
+  const JointLimits& middle_limits = s.limits()[chain.middle_];
+  if (glm::length(bend) > 1e-6 * upper_length * lower_length) {
+    chain.hinge_axis_ = glm::normalize(bend);
+  } else if (int limited = middle_limits.per_axis[0].has_value() + middle_limits.per_axis[1].has_value() +
+                           middle_limits.per_axis[2].has_value();
+             limited == 1) {
+    for (int axis = 0; axis < 3; ++axis) chain.hinge_axis_[axis] = middle_limits.per_axis[axis] ? 1.0 : 0.0;
+  }
+  const glm::dvec3& n = chain.hinge_axis_;
+  const glm::dvec3 lower_along = glm::dot(n, chain.lower_) * n;
+  chain.distance_a_ = glm::dot(chain.upper_, chain.upper_) + glm::dot(chain.lower_, chain.lower_) +
+                      2.0 * glm::dot(chain.upper_, lower_along);
+  chain.distance_b_ = 2.0 * glm::dot(chain.upper_, chain.lower_ - lower_along);
+  chain.distance_c_ = 2.0 * glm::dot(chain.upper_, glm::cross(n, chain.lower_));
+  // The two hinge solutions lie either side of the fully extended angle; rest (angle 0) is on this side.
+  chain.rest_side_ = chain.distance_c_ > 0.0 ? -1.0 : 1.0;
+
+  chain.hinge_constraints_.add(detail::LimitBounds::of(middle_limits), turned_about(n, glm::dmat3(1.0)));
+  chain.root_bounds_ = detail::LimitBounds::of(s.limits()[chain.root_]);
+  chain.end_bounds_ = detail::LimitBounds::of(s.limits()[chain.end_]);
+  chain.hinge_arcs_ = detail::feasible_arcs(chain.hinge_constraints_);
+  const auto distance_at = [&chain](const Direction& d) {
+    return std::sqrt(std::max(0.0, chain.distance_a_ + chain.distance_b_ * d.c + chain.distance_c_ * d.s));
+  };
+  chain.distance_amplitude_ = std::sqrt(chain.distance_b_ * chain.distance_b_ + chain.distance_c_ * chain.distance_c_);
+  chain.longest_hinge_ = normalised(chain.distance_b_, chain.distance_c_);
+  const Direction& longest = chain.longest_hinge_;
+  chain.max_reach_ = 0.0;
+  chain.min_reach_ = chain.reach_;
+  const auto consider = [&](const Direction& d) {
+    chain.max_reach_ = std::max(chain.max_reach_, distance_at(d));
+    chain.min_reach_ = std::min(chain.min_reach_, distance_at(d));
+  };
+  for (const Direction& d : {longest, Direction{-longest.c, -longest.s}}) {
+    if (chain.hinge_constraints_.holds(d)) consider(d);
+  }
+  for (std::size_t i = 0; i < chain.hinge_arcs_.count; ++i) {
+    if (chain.hinge_arcs_.arcs[i].full) continue;
+    consider(chain.hinge_arcs_.arcs[i].start);
+    consider(chain.hinge_arcs_.arcs[i].end);
+  }
+  if (chain.max_reach_ < chain.min_reach_) chain.max_reach_ = chain.min_reach_ = distance_at({});  // no feasible hinge
+
+  for (int joint = s.parents()[chain.root_]; joint != no_parent; joint = s.parents()[joint]) {
+    chain.ancestors_.push_back(joint);
+  }
+  std::reverse(chain.ancestors_.begin(), chain.ancestors_.end());
+  chain.skeleton_ = std::move(skeleton);
+  return chain;
+}
+
+LimbChain::HingeChoices LimbChain::choose_hinge(double distance, bool enforce_limits) const {
+  const auto allowed = [&](const Direction& d) { return !enforce_limits || hinge_constraints_.holds(d); };
+  HingeChoices choices;
+  const Direction& longest = longest_hinge_;
+  if (distance_amplitude_ > 1e-14 * distance_a_) {
+    const double k = (distance * distance - distance_a_) / distance_amplitude_;
+    if (std::abs(k) <= 1.0) {
+      const double s = std::sqrt(1.0 - k * k);
+      for (double side : {rest_side_, -rest_side_}) {
+        const Direction angle = rotate(longest, k, side * s);
+        if (allowed(angle)) choices.angles[choices.count++] = angle;
+      }
+      if (choices.count > 0) return choices;
+    }
+  }
+  // No allowed angle reaches `distance` exactly: take the allowed angle whose reach is nearest.
+  const auto miss = [&](const Direction& d) {
+    return std::abs(std::sqrt(std::max(0.0, distance_a_ + distance_b_ * d.c + distance_c_ * d.s)) - distance);
+  };
+  std::array<Direction, 2 + 2 * detail::max_arcs> candidates{};
+  std::size_t count = 0;
+  for (const Direction& d : {longest, Direction{-longest.c, -longest.s}}) {
+    if (allowed(d)) candidates[count++] = d;
+  }
+  if (enforce_limits) {
+    for (std::size_t i = 0; i < hinge_arcs_.count; ++i) {
+      if (hinge_arcs_.arcs[i].full) continue;
+      candidates[count++] = hinge_arcs_.arcs[i].start;
+      candidates[count++] = hinge_arcs_.arcs[i].end;
+    }
+  }
+  if (count == 0) {  // the hinge's limits admit no angle at all
+    choices = choose_hinge(distance, false);
+    choices.within_limits = false;
+    return choices;
+  }
+  choices.angles[0] = *std::min_element(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count),
+                                        [&](const Direction& a, const Direction& b) { return miss(a) < miss(b); });
+  choices.count = 1;
+  return choices;
+}
+
+LimbSolution LimbChain::solve(const LimbGoal& goal, const LimbOptions& options, Pose& pose) const {
+  LimbRotations rotations;
+  const LimbSolution solution = solve_rotations(goal, options, pose, rotations);
+  if (solution.status == LimbStatus::solved) {
+    pose.local_rotations[root_] = rotations.root;
+    pose.local_rotations[middle_] = rotations.middle;
+    pose.local_rotations[end_] = rotations.end;
+  }
+  return solution;
+}
+
+bool LimbChain::solve_batch(std::span<const LimbGoal> goals, const LimbOptions& options, const Pose& pose,
+                            std::span<LimbRotations> rotations, std::span<LimbSolution> solutions) const {
+  if (goals.size() != rotations.size() || goals.size() != solutions.size()) return false;
+  LimbOptions step = options;
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    solutions[i] = solve_rotations(goals[i], step, pose, rotations[i]);
+    if (options.swivel.mode == SwivelMode::closest && solutions[i].status == LimbStatus::solved) {
+      step.swivel.angle = solutions[i].swivel;
+    }
+  }
+  return true;
+}
+
+LimbChain::ParentFrame LimbChain::parent_frame(GoalFrame frame, const Pose& pose) const {
+  ParentFrame parent;
+  parent.root_position = root_offset_;
+  if (ancestors_.empty()) {
+    parent.root_position += pose.root_translation;
+  } else if (frame == GoalFrame::world) {
+    const Skeleton& skeleton = *skeleton_;
+    parent.position = skeleton.rest_offsets()[0] + pose.root_translation;
+    parent.orientation = pose.local_rotations[0];
+    for (std::size_t i = 1; i < ancestors_.size(); ++i) {
+      const int joint = ancestors_[i];
+      parent.position += parent.orientation * skeleton.rest_offsets()[joint];
+      parent.orientation = parent.orientation * pose.local_rotations[joint];
+    }
+  }
+  return parent;
+}
+
+double LimbChain::softened(double distance, const LimbOptions& options) const {
+  if (options.soften <= 0.0) return distance;
+  const double full = options.enforce_limits
+                          ? max_reach_
+                          : std::sqrt(distance_a_ + distance_amplitude_);
+  const double soft_start = full - options.soften;
+  if (distance <= soft_start) return distance;
+  return soft_start + options.soften * (1.0 - std::exp(-(distance - soft_start) / options.soften));
+}
+
+void LimbChain::set_up_swivel(const Direction& hinge_angle, const glm::dvec3& goal_axis, GoalKind kind,
+                              const glm::dmat3& end_goal, bool enforce_limits, SwivelSetup& setup,
+                              detail::ConstraintSet& constraints) const {
+  // The limb frame (end direction, hinge axis) at swivel 0 of the root is turned onto the goal frame
+  // (goal axis, the hinge axis's rest direction as near as the goal axis allows).
+  setup.middle_rotation = hinge_rotation(hinge_axis_, hinge_angle);
+  const glm::dvec3 x0 = glm::normalize(upper_ + setup.middle_rotation * lower_);
+  const glm::dvec3 y0 = perpendicular_part(hinge_axis_, x0).value_or(any_perpendicular(x0));
+  auto y1 = perpendicular_part(hinge_axis_, goal_axis);
+  if (!y1) y1 = perpendicular_part(upper_ + lower_, goal_axis);
+  setup.frame_y = y1.value_or(any_perpendicular(goal_axis));
+  const glm::dmat3 limb_frame(x0, y0, glm::cross(x0, y0));
+  const glm::dmat3 goal_frame(goal_axis, setup.frame_y, glm::cross(goal_axis, setup.frame_y));
+  setup.swivel_zero = goal_frame * glm::transpose(limb_frame);
+  setup.root_family = turned_about(goal_axis, setup.swivel_zero);
+  // The end's rotation along the swivel matters only where its limits bound the swivel.
+  const bool end_bounds_swivel = kind != GoalKind::position && enforce_limits && end_bounds_.any();
+  if (end_bounds_swivel) {
+    const glm::dmat3 before = glm::transpose(setup.swivel_zero * glm::mat3_cast(setup.middle_rotation));
+    setup.end_family = end_rotation_family(goal_axis, before, end_goal);
+  }
+  constraints.clear();
+  if (!enforce_limits) return;
+  if (root_bounds_.any()) constraints.add(root_bounds_, setup.root_family);
+  if (end_bounds_swivel) constraints.add(end_bounds_, setup.end_family);
+}
+
+LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
+                                        LimbRotations& rotations) const {
+  LimbSolution solution;
+  if (!goal_valid(goal) || !options_valid(options) || pose.local_rotations.size() != skeleton_->joint_count()) {
+    solution.status = LimbStatus::invalid_goal;
+    return solution;
+  }
+  const Skeleton& skeleton = *skeleton_;
+  const bool enforce = options.enforce_limits;
+  const ParentFrame parent = parent_frame(goal.frame, pose);
+  const glm::dquat to_parent = glm::conjugate(parent.orientation);
+  const auto point_in_parent = [&](const glm::dvec3& p) {
+    return goal.frame == GoalFrame::world ? to_parent * (p - parent.position) : p;
+  };
+  const glm::dvec3 goal_position = point_in_parent(goal.position);
+  const glm::dvec3 to_goal = goal_position - parent.root_position;
+
+  const glm::dquat& root_input = pose.local_rotations[root_];
+  const glm::dquat& middle_input = pose.local_rotations[middle_];
+  const glm::dquat& end_input = pose.local_rotations[end_];
+  glm::dquat end_goal = identity_rotation;  // the end frame wanted, in the parent frame
+  if (goal.kind == GoalKind::pose) {
+    end_goal = glm::normalize(goal.frame == GoalFrame::world ? to_parent * goal.orientation : goal.orientation);
+  } else if (goal.kind == GoalKind::aim) {
+    const glm::dquat end_now = root_input * middle_input * end_input;
+    const glm::dvec3 axis_now = end_now * glm::normalize(goal.aim_axis);
+    const glm::dvec3 aim_direction = glm::normalize(point_in_parent(goal.aim_target) - goal_position);
+    end_goal = shortest_arc(axis_now, aim_direction) * end_now;
+  }
+  const glm::dmat3 end_goal_matrix =
+      goal.kind == GoalKind::position || !enforce || !end_bounds_.any() ? glm::dmat3(1.0) : glm::mat3_cast(end_goal);
+
+  const double distance = glm::length(to_goal);
+  const glm::dvec3 goal_axis = distance > 1e-12 * reach_ ? to_goal / distance : glm::normalize(upper_ + lower_);
+  const HingeChoices hinge = choose_hinge(softened(distance, options), enforce);
+
+  // The wanted swivel, then the nearest feasible one; with the other hinge angle when the first
+  // allows no swivel at all.
+  Direction wanted_swivel = detail::direction_of(options.swivel.angle);
+  SwivelSetup setup;
+  detail::ConstraintSet& constraints = solution.swivel_constraints;
+  Direction hinge_angle;
+  Direction swivel;
+  bool swivel_feasible = false;
+  bool swivel_as_wanted = false;
+  for (std::size_t choice = 0; choice < hinge.count && !swivel_feasible; ++choice) {
+    hinge_angle = hinge.angles[choice];
+    set_up_swivel(hinge_angle, goal_axis, goal.kind, end_goal_matrix, enforce, setup, constraints);
+    if (options.swivel.mode == SwivelMode::pole) {
+      const glm::dvec3 frame_z = glm::cross(goal_axis, setup.frame_y);
+      const glm::dvec3 middle_at_zero = setup.swivel_zero * upper_;
+      const Direction middle_side = normalised(glm::dot(setup.frame_y, middle_at_zero), glm::dot(frame_z, middle_at_zero));
+      const glm::dvec3 to_pole = point_in_parent(options.swivel.pole) - parent.root_position;
+      const Direction pole_side = normalised(glm::dot(setup.frame_y, to_pole), glm::dot(frame_z, to_pole));
+      wanted_swivel = {dot(pole_side, middle_side), pole_side.s * middle_side.c - pole_side.c * middle_side.s};
+    }
+    if (options.swivel.mode != SwivelMode::automatic && constraints.holds(wanted_swivel)) {
+      swivel = wanted_swivel;
+      swivel_feasible = true;
+      swivel_as_wanted = options.swivel.mode != SwivelMode::pole;
+      continue;
+    }
+    const detail::ArcSet arcs =
+        constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1} : detail::feasible_arcs(constraints);
+    swivel_feasible = arcs.count > 0;
+    swivel = options.swivel.mode == SwivelMode::automatic ? Direction{} : wanted_swivel;
+    if (options.swivel.mode == SwivelMode::automatic && swivel_feasible && !arcs.arcs[0].full) {
+      const detail::Arc* longest = &arcs.arcs[0];
+      for (std::size_t i = 1; i < arcs.count; ++i) {
+        if (detail::arc_length(arcs.arcs[i]) > detail::arc_length(*longest)) longest = &arcs.arcs[i];
+      }
+      swivel = detail::direction_of(detail::angle_of(longest->start) + 0.5 * detail::arc_length(*longest));
+    } else if (swivel_feasible && !arcs.arcs[0].full) {
+      double nearest = -2.0;
+      for (std::size_t i = 0; i < arcs.count; ++i) {
+        for (const Direction& end : {arcs.arcs[i].start, arcs.arcs[i].end}) {
+          if (dot(end, wanted_swivel) > nearest) {
+            nearest = dot(end, wanted_swivel);
+            swivel = end;
+          }
+        }
+      }
+    }
+  }
+
+  rotations.root = glm::normalize(glm::quat_cast(setup.root_family.at(swivel)));
+  rotations.middle = setup.middle_rotation;
+  rotations.end = goal.kind == GoalKind::position ? end_input
+                                                  : glm::normalize(glm::conjugate(rotations.root * rotations.middle) * end_goal);
+  if (enforce) {  // where no feasible swivel or hinge angle exists, each joint is clamped into its limits
+    if (goal.kind == GoalKind::position || !swivel_feasible) {
+      rotations.end = clamp_to_limits(skeleton.limits()[end_], rotations.end);
+    }
+    if (!swivel_feasible) rotations.root = clamp_to_limits(skeleton.limits()[root_], rotations.root);
+    if (!hinge.within_limits) rotations.middle = clamp_to_limits(skeleton.limits()[middle_], rotations.middle);
+  }
+  if (options.weight < 1.0) {
+    rotations.root = glm::slerp(root_input, rotations.root, options.weight);
+    rotations.middle = glm::slerp(middle_input, rotations.middle, options.weight);
+    rotations.end = glm::slerp(end_input, rotations.end, options.weight);
+  }
+
+  const glm::dvec3 end_position = parent.root_position + rotations.root * (upper_ + rotations.middle * lower_);
+  solution.residual = glm::length(end_position - goal_position);
+  const glm::dquat end_frame = rotations.root * rotations.middle * rotations.end;
+  if (goal.kind == GoalKind::pose) {
+    solution.orientation_residual = angle_between(end_frame, end_goal);
+  } else if (goal.kind == GoalKind::aim) {
+    solution.orientation_residual = angle_between(end_frame * glm::normalize(goal.aim_axis),
+                                                  point_in_parent(goal.aim_target) - end_position);
+  }
+  // Enforced limits hold by construction, or by clamping; a blend or unenforced limits need the check.
+  solution.limits_met = enforce && options.weight == 1.0
+                            ? true
+                            : within_limits(skeleton.limits()[root_], rotations.root) &&
+                                  within_limits(skeleton.limits()[middle_], rotations.middle) &&
+                                  within_limits(skeleton.limits()[end_], rotations.end);
+  solution.reached = solution.residual <= options.tolerance * reach_ &&
+                     solution.orientation_residual <= options.tolerance &&
+                     (!enforce || (swivel_feasible && hinge.within_limits && solution.limits_met));
+  solution.swivel = swivel_as_wanted ? wrapped_angle(options.swivel.angle) : detail::angle_of(swivel);
+  solution.hinge_angle = detail::angle_of(hinge_angle);
+  return solution;
+}
+
+SwivelArcs LimbSolution::feasible_arcs() const {
+  SwivelArcs result;
+  if (swivel_constraints.empty()) {
+    result.arcs[result.count++] = {-pi, pi};
+    return result;
+  }
+  const detail::ArcSet arcs = detail::feasible_arcs(swivel_constraints);
+  for (std::size_t i = 0; i < arcs.count; ++i) {
+    const double start = arcs.arcs[i].full ? -pi : detail::angle_of(arcs.arcs[i].start);
+    result.arcs[result.count++] = {start, start + detail::arc_length(arcs.arcs[i])};
+  }
+  return result;
+}
+
+}  // namespace strider::motion
