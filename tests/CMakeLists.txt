@@ -29,3 +29,8 @@ target_compile_definitions(cli_tests PRIVATE
 add_dependencies(cli_tests strider)
 catch_discover_tests(cli_tests)
 
+# Cross-checks against Orocos KDL, a program of its own so that only it needs KDL.
+include("${PROJECT_SOURCE_DIR}/cmake/OrocosKdlTarget.cmake")
+add_executable(limb_ik_kdl_tests motion/limb_ik_kdl_test.cpp)
+target_link_libraries(limb_ik_kdl_tests PRIVATE strider_test_main strider::motion strider::warnings orocos_kdl::orocos_kdl)
+catch_discover_tests(limb_ik_kdl_tests)
