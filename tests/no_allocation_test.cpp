@@ -5,7 +5,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
+
 #include "strider/motion/default_humanoid.h"
+#include "strider/motion/jacobian_ik.h"
+#include "strider/motion/limb_ik.h"
 #include "strider/motion/pose.h"
 
 namespace {
@@ -43,6 +47,40 @@ TEST_CASE("Euler conversion and limit checks allocate nothing") {
   }
   CHECK(allocations.load() == before);
   CHECK(all);
+}
+
+TEST_CASE("limb solves and batch solves allocate nothing") {
+  auto built = LimbChain::build(little_humanoid(), Limb::left_arm);
+  REQUIRE(built.ok());
+  const LimbChain& arm = built.value();
+  Pose pose(arm.skeleton());
+  std::array<LimbGoal, 32> goals{};
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    goals[i].kind = static_cast<GoalKind>(i % 3);
+    goals[i].position = arm.skeleton().rest_centres()[arm.root_joint()] + glm::dvec3(0.3, -1.0 - 0.02 * i, 1.0);
+    goals[i].aim_target = goals[i].position + glm::dvec3(0, 0, 1);
+  }
+  std::array<LimbRotations, 32> rotations{};
+  std::array<LimbSolution, 32> solutions{};
+  LimbOptions options;
+  options.swivel.mode = SwivelMode::closest;
+  const long before = allocations.load();
+  for (const LimbGoal& goal : goals) arm.solve(goal, options, pose);
+  CHECK(arm.solve_batch(goals, options, pose, rotations, solutions));
+  CHECK(allocations.load() == before);
+}
+
+TEST_CASE("damped least squares solves allocate nothing") {
+  auto built = JacobianChain::build(little_humanoid(), "vl5", "skullbase");
+  REQUIRE(built.ok());
+  const JacobianChain& spine = built.value();
+  Pose pose(*little_humanoid());
+  JacobianGoal goal;
+  goal.position = little_humanoid()->rest_centres()[*little_humanoid()->find_joint("skullbase")] + glm::dvec3(0.3, -0.2, 0.4);
+  goal.orientation = rotation_from_euler({0.2, 0.1, 0.0});
+  const long before = allocations.load();
+  for (int i = 0; i < 20; ++i) spine.solve(goal, JacobianOptions{}, pose);
+  CHECK(allocations.load() == before);
 }
 
 TEST_CASE("the allocation counter sees allocations") {
