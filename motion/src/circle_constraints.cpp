@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 namespace strider::motion::detail {
 namespace {
@@ -52,9 +53,37 @@ Direction arc_midpoint(const Direction& from, const Direction& to) {
   return cross > 0.0 ? bisector : Direction{-bisector.c, -bisector.s};
 }
 
-// Where boundary harmonics cross zero, with each point's pseudo-angle for ordering.
+// Where boundary harmonics cross zero.
 class Roots {
  public:
+  explicit Roots(const ConstraintSet& constraints) {
+    for (std::size_t i = 0; i < constraints.size(); ++i) {
+      add(constraints[i].lower);
+      add(constraints[i].upper);
+    }
+  }
+
+  std::size_t size() const { return count_; }
+  const Direction& operator[](std::size_t i) const { return points_[i].direction; }
+
+  // Orders the points by increasing key(point); insertion sort, as they are few.
+  template <class Key>
+  void sort_by(Key key) {
+    for (std::size_t i = 0; i < count_; ++i) points_[i].key = key(points_[i].direction);
+    for (std::size_t i = 1; i < count_; ++i) {
+      const Point point = points_[i];
+      std::size_t at = i;
+      for (; at > 0 && points_[at - 1].key > point.key; --at) points_[at] = points_[at - 1];
+      points_[at] = point;
+    }
+  }
+
+ private:
+  struct Point {
+    Direction direction;
+    double key;
+  };
+
   // The roots of h = 0: a*cos + b*sin = -c, solved as vectors.
   void add(const Harmonic& h) {
     const double r = std::sqrt(h.a * h.a + h.b * h.b);
@@ -63,25 +92,8 @@ class Roots {
     if (k > 1.0 || k < -1.0) return;
     const double root_sine = std::sqrt(std::max(0.0, 1.0 - k * k));
     const Direction phase{h.a / r, h.b / r};
-    insert({k * phase.c - root_sine * phase.s, k * phase.s + root_sine * phase.c});
-    if (root_sine > 0.0) insert({k * phase.c + root_sine * phase.s, k * phase.s - root_sine * phase.c});
-  }
-
-  std::size_t size() const { return count_; }
-  const Direction& operator[](std::size_t i) const { return points_[i].direction; }
-
- private:
-  struct Point {
-    Direction direction;
-    double key;
-  };
-
-  // Insertion keeps the few points sorted counterclockwise from angle 0.
-  void insert(const Direction& d) {
-    const double key = pseudo_angle(d);
-    std::size_t at = count_++;
-    for (; at > 0 && points_[at - 1].key > key; --at) points_[at] = points_[at - 1];
-    points_[at] = {d, key};
+    points_[count_++].direction = {k * phase.c - root_sine * phase.s, k * phase.s + root_sine * phase.c};
+    if (root_sine > 0.0) points_[count_++].direction = {k * phase.c + root_sine * phase.s, k * phase.s - root_sine * phase.c};
   }
 
   std::array<Point, 4 * 9> points_;  // two harmonics of nine constraints, two roots each
@@ -139,11 +151,8 @@ bool ConstraintSet::holds(const Direction& d) const {
 
 ArcSet feasible_arcs(const ConstraintSet& constraints) {
   ArcSet result;
-  Roots roots;
-  for (std::size_t i = 0; i < constraints.size(); ++i) {
-    roots.add(constraints[i].lower);
-    roots.add(constraints[i].upper);
-  }
+  Roots roots(constraints);
+  roots.sort_by(pseudo_angle);
   const std::size_t count = roots.size();
   if (count == 0) {
     if (constraints.holds({1.0, 0.0})) result.arcs[result.count++] = {{1.0, 0.0}, {1.0, 0.0}, true};
@@ -175,6 +184,17 @@ ArcSet feasible_arcs(const ConstraintSet& constraints) {
     --result.count;
   }
   return result;
+}
+
+std::optional<Direction> nearest_feasible(const ConstraintSet& constraints, const Direction& wanted) {
+  if (constraints.holds(wanted)) return wanted;
+  // The feasible set is closed and bounded by roots, so its point nearest an infeasible one is a root.
+  Roots roots(constraints);
+  roots.sort_by([&wanted](const Direction& d) { return -(d.c * wanted.c + d.s * wanted.s); });
+  for (std::size_t i = 0; i < roots.size(); ++i) {
+    if (constraints.holds(roots[i])) return roots[i];
+  }
+  return std::nullopt;
 }
 
 double arc_length(const Arc& arc) {

@@ -440,32 +440,25 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
       const Direction pole_side = normalised(glm::dot(setup.frame_y, to_pole), glm::dot(frame_z, to_pole));
       wanted_swivel = {dot(pole_side, middle_side), pole_side.s * middle_side.c - pole_side.c * middle_side.s};
     }
-    if (options.swivel.mode != SwivelMode::automatic && constraints.holds(wanted_swivel)) {
-      swivel = wanted_swivel;
-      swivel_feasible = true;
-      swivel_as_wanted = options.swivel.mode != SwivelMode::pole;
+    if (options.swivel.mode != SwivelMode::automatic) {
+      const std::optional<Direction> nearest = detail::nearest_feasible(constraints, wanted_swivel);
+      swivel_feasible = nearest.has_value();
+      swivel = nearest.value_or(wanted_swivel);
+      swivel_as_wanted = options.swivel.mode != SwivelMode::pole && swivel_feasible &&
+                         swivel.c == wanted_swivel.c && swivel.s == wanted_swivel.s;
       continue;
     }
-    const detail::ArcSet arcs =
-        constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1} : detail::feasible_arcs(constraints);
+    // Automatic: the middle of the longest feasible arc.
+    const detail::ArcSet arcs = constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1}
+                                                    : detail::feasible_arcs(constraints);
     swivel_feasible = arcs.count > 0;
-    swivel = options.swivel.mode == SwivelMode::automatic ? Direction{} : wanted_swivel;
-    if (options.swivel.mode == SwivelMode::automatic && swivel_feasible && !arcs.arcs[0].full) {
+    swivel = Direction{};
+    if (swivel_feasible && !arcs.arcs[0].full) {
       const detail::Arc* longest = &arcs.arcs[0];
       for (std::size_t i = 1; i < arcs.count; ++i) {
         if (detail::arc_length(arcs.arcs[i]) > detail::arc_length(*longest)) longest = &arcs.arcs[i];
       }
       swivel = detail::direction_of(detail::angle_of(longest->start) + 0.5 * detail::arc_length(*longest));
-    } else if (swivel_feasible && !arcs.arcs[0].full) {
-      double nearest = -2.0;
-      for (std::size_t i = 0; i < arcs.count; ++i) {
-        for (const Direction& end : {arcs.arcs[i].start, arcs.arcs[i].end}) {
-          if (dot(end, wanted_swivel) > nearest) {
-            nearest = dot(end, wanted_swivel);
-            swivel = end;
-          }
-        }
-      }
     }
   }
 

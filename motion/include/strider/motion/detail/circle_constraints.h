@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 
 #include <glm/mat3x3.hpp>
 
@@ -92,6 +93,9 @@ struct ArcSet {
 // The arcs where every constraint holds, in closed form: the roots of each boundary harmonic cut the
 // circle, and each piece is kept or dropped by its midpoint.
 ArcSet feasible_arcs(const ConstraintSet& constraints);
+
+// The feasible point nearest `wanted` (itself when feasible); nothing when no point is feasible.
+std::optional<Direction> nearest_feasible(const ConstraintSet& constraints, const Direction& wanted);
 
 // The length of an arc in radians.
 double arc_length(const Arc& arc);
