@@ -5,14 +5,18 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE
 configure_file(src/little_humanoid_xml.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/little_humanoid_xml.h" @ONLY)
 
 add_library(strider_motion
-  src/default_humanoid.cpp
+  src/bvh.cpp
   src/circle_constraints.cpp
+  src/curve.cpp
+  src/default_humanoid.cpp
+  src/gait_parameters.cpp
   src/humanoid_xml.cpp
   src/jacobian_ik.cpp
   src/joint_limits.cpp
   src/limb_ik.cpp
   src/pose.cpp
   src/skeleton.cpp
+  src/timed_curve.cpp
 )
 add_library(strider::motion ALIAS strider_motion)
 target_compile_features(strider_motion PUBLIC cxx_std_20)

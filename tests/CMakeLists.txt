@@ -5,16 +5,21 @@ add_library(strider_test_main OBJECT test_main.cpp)
 target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
 
 add_executable(motion_tests
+  motion/bvh_test.cpp
+  motion/curve_test.cpp
   motion/forward_kinematics_test.cpp
+  motion/gait_parameters_test.cpp
   motion/humanoid_xml_test.cpp
   motion/jacobian_ik_test.cpp
   motion/joint_limits_test.cpp
   motion/limb_ik_test.cpp
   motion/skeleton_test.cpp
+  motion/timed_curve_test.cpp
 )
 target_link_libraries(motion_tests PRIVATE strider_test_main strider::motion strider::warnings)
 target_compile_definitions(motion_tests PRIVATE
-  STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 catch_discover_tests(motion_tests)
 
 # Replaces global operator new to count allocations, so it is a program of its own.
