@@ -7,3 +7,9 @@ target_link_libraries(bench_fk PRIVATE strider::motion strider::warnings orocos_
 
 add_executable(bench_ik ik_bench.cpp)
 target_link_libraries(bench_ik PRIVATE strider::motion strider::warnings orocos_kdl::orocos_kdl)
+
+add_executable(bench_arclength arclength_bench.cpp)
+target_link_libraries(bench_arclength PRIVATE strider::motion strider::warnings)
+
+add_executable(bench_walk walk_bench.cpp)
+target_link_libraries(bench_walk PRIVATE strider::motion strider::warnings)

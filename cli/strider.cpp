@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -14,9 +15,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "strider/motion/bvh.h"
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/humanoid_xml.h"
 #include "strider/motion/pose.h"
+#include "strider/motion/walk.h"
 
 namespace {
 
@@ -27,6 +30,7 @@ constexpr const char* main_help = R"(usage: strider <command> [options]
 commands:
   info [FILE]   print a humanoid's joint tree with centres, limits and body height
   fk [FILE]     print the world position and orientation of every joint of a pose, as JSON
+  walk [FILE]   generate a walk and print its frames as JSON, or write them as BVH
 
 Without FILE the embedded default humanoid (the thesis's "Little", models/little.xml) is used.
 "strider <command> --help" describes each command.
@@ -57,6 +61,21 @@ pose options:
   --euler JOINT=X,Y,Z   local rotation of JOINT as Euler angles in radians, R = Rx * Ry * Rz
   --quat JOINT=W,X,Y,Z  local rotation of JOINT as a quaternion (normalised for you)
   --random SEED         a random pose: every limited axis at a uniform angle within its limits
+)";
+
+constexpr const char* walk_help = R"(usage: strider walk [FILE] [file frame options] [walk options]
+
+Generates a straight walk (thesis 4.2) and prints its frames as JSON: per frame the time (s), the
+root translation and each joint's local rotation [w, x, y, z], joints in the order "joints" lists.
+
+walk options:
+  --speed V          walking speed, model units/s
+  --step-length L    step length, model units
+  --cadence F        step frequency, steps/min (at most 182)
+                     (give any consistent subset; formulas 4.6-4.11 derive the rest; none: 110 steps/min)
+  --seconds S        how long, default 2
+  --fps F            frames per second, default 60, at most 1000
+  --bvh FILE         write the frames as BVH to FILE instead of printing JSON
 )";
 
 struct UsageError {
@@ -250,6 +269,66 @@ int run_fk(const Skeleton& skeleton, const Pose& pose) {
   return 0;
 }
 
+double option_value(const Arguments& args, std::string_view option, double fallback) {
+  double value = fallback;
+  for (const auto& [name, text] : args.options) {
+    if (name == option) value = parse_list(text, 1, option)[0];
+  }
+  return value;
+}
+
+int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
+  GaitParameters parameters;
+  for (const auto& [name, text] : args.options) {
+    if (name == "--speed") parameters.velocity = parse_list(text, 1, name)[0];
+    if (name == "--step-length") parameters.step_length = parse_list(text, 1, name)[0];
+    if (name == "--cadence") parameters.step_frequency = parse_list(text, 1, name)[0];
+  }
+  const double seconds = option_value(args, "--seconds", 2.0);
+  const double fps = option_value(args, "--fps", 60.0);
+  if (!(seconds > 0.0 && seconds <= 3600.0)) throw UsageError{"--seconds: must be in (0, 3600]"};
+  if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
+  auto gait = resolve_gait(parameters, skeleton->body_height());
+  if (!gait) throw UsageError{gait.error().message};
+  auto walk = Walk::build(skeleton, gait.value());
+  if (!walk) {
+    std::cerr << "strider: " << walk.error() << "\n";
+    return 1;
+  }
+  std::vector<Pose> frames;
+  for (std::size_t i = 0; static_cast<double>(i) / fps <= seconds; ++i) {
+    walk.value().sample(static_cast<double>(i) / fps, frames.emplace_back(*skeleton));
+  }
+  for (const auto& [name, path] : args.options) {
+    if (name != "--bvh") continue;
+    std::ofstream file(path, std::ios::binary);
+    write_bvh(file, *skeleton, frames, 1.0 / fps);
+    if (!file) {
+      std::cerr << "strider: cannot write " << path << "\n";
+      return 1;
+    }
+    return 0;
+  }
+  const ResolvedGait& g = gait.value();
+  nlohmann::ordered_json header = {{"humanoid", skeleton->name()},
+                                   {"fps", fps},
+                                   {"gait", {{"velocity", g.velocity}, {"step_length", g.step_length},
+                                             {"step_frequency", g.step_frequency}, {"double_support_time", g.double_support_time}}},
+                                   {"joints", skeleton->joint_names()}};
+  const std::string head = header.dump();
+  std::cout << head.substr(0, head.size() - 1) << ",\n \"frames\": [\n";
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    nlohmann::json rotations = nlohmann::json::array();
+    for (const glm::dquat& q : frames[i].local_rotations) rotations.push_back({q.w, q.x, q.y, q.z});
+    const glm::dvec3& t = frames[i].root_translation;
+    nlohmann::ordered_json frame = {{"time", static_cast<double>(i) / fps}, {"root_translation", {t.x, t.y, t.z}},
+                                    {"rotations", rotations}};
+    std::cout << "  " << frame.dump() << (i + 1 < frames.size() ? ",\n" : "\n");
+  }
+  std::cout << " ]}\n";
+  return 0;
+}
+
 int run(int argc, char** argv) {
   if (argc < 2) throw UsageError{"missing command"};
   const std::string_view command = argv[1];
@@ -275,6 +354,15 @@ int run(int argc, char** argv) {
     }
     const auto skeleton = load(args);
     return skeleton ? run_fk(**skeleton, build_pose(**skeleton, args)) : 1;
+  }
+  if (command == "walk") {
+    const Arguments args = parse_arguments(rest, {"--speed", "--step-length", "--cadence", "--seconds", "--fps", "--bvh"});
+    if (args.help) {
+      std::cout << walk_help << frame_help;
+      return 0;
+    }
+    const auto skeleton = load(args);
+    return skeleton ? run_walk(*skeleton, args) : 1;
   }
   throw UsageError{"unknown command \"" + std::string(command) + "\""};
 }

@@ -17,6 +17,7 @@ add_library(strider_motion
   src/pose.cpp
   src/skeleton.cpp
   src/timed_curve.cpp
+  src/walk.cpp
 )
 add_library(strider::motion ALIAS strider_motion)
 target_compile_features(strider_motion PUBLIC cxx_std_20)

@@ -15,6 +15,7 @@ add_executable(motion_tests
   motion/limb_ik_test.cpp
   motion/skeleton_test.cpp
   motion/timed_curve_test.cpp
+  motion/walk_test.cpp
 )
 target_link_libraries(motion_tests PRIVATE strider_test_main strider::motion strider::warnings)
 target_compile_definitions(motion_tests PRIVATE

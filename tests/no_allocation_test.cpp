@@ -7,10 +7,13 @@
 
 #include <array>
 
+#include "strider/motion/curve.h"
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/jacobian_ik.h"
 #include "strider/motion/limb_ik.h"
 #include "strider/motion/pose.h"
+#include "strider/motion/timed_curve.h"
+#include "strider/motion/walk.h"
 
 namespace {
 std::atomic<long> allocations{0};
@@ -83,9 +86,53 @@ TEST_CASE("damped least squares solves allocate nothing") {
   CHECK(allocations.load() == before);
 }
 
+TEST_CASE("walking frames allocate nothing") {
+  const SharedSkeleton little = little_humanoid();
+  auto walk = Walk::build(little, resolve_gait({}, little->body_height()).value());
+  REQUIRE(walk.ok());
+  Pose pose(*little);
+  WorldPose world(*little);
+  const long before = allocations.load();
+  for (int frame = 0; frame < 600; ++frame) {
+    walk.value().sample(frame / 60.0, pose);
+    forward_kinematics(*little, pose, world);
+  }
+  CHECK(allocations.load() == before);
+}
+
 TEST_CASE("the allocation counter sees allocations") {
   const long before = allocations.load();
   void* p = ::operator new(16);  // a call, not a new-expression, so it cannot be elided
   ::operator delete(p);
   CHECK(allocations.load() == before + 1);
+}
+
+// Curves and tracks: appended here, so their headers are included here too.
+
+TEST_CASE("curve and track queries allocate nothing", "[curve]") {
+  const std::array<CurvePoint<3>, 5> knots = {{{0, 0, 0}, {1, 0.5, 0}, {2, 0, 1}, {3, 1, 1}, {4, 0, 0}}};
+  const std::array<double, 5> times = {0.0, 0.5, 1.2, 1.5, 2.0};
+  const std::array<double, 5> speeds = {0.0, 3.0, 3.0, 2.0, 0.0};
+  const std::array<glm::dquat, 5> rotations = {
+      rotation_from_euler({0, 0, 0}), rotation_from_euler({0.3, 0, 0}), rotation_from_euler({0.3, 0.5, 0}),
+      rotation_from_euler({0, 0.5, 0.2}), rotation_from_euler({0, 0, 1})};
+  const Curve<3> path = Curve<3>::cardinal(knots, 0.2).value();
+  const TimedCurve<3> timed = TimedCurve<3>::cardinal(times, knots).value();
+  const DoubleInterpolant motion(path, DistanceCurve::from_velocity(times, speeds).value());
+  const RotationTrack turn = RotationTrack::make(times, rotations, RotationTrack::Interpolation::squad).value();
+  std::array<CurvePoint<3>, 16> samples{};
+  const long before = allocations.load();
+  double checksum = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const double u = 0.02 * i;
+    const double s = path.length() * i / 200.0;
+    const double time = 0.01 * i;
+    checksum += path.at(u).x + path.derivative(u).y + path.length_to_knot(2) + path.length_to_parameter(u) +
+                path.parameter_at_length(s) + path.at_length(s).z + path.tangent_at_length(s).x;
+    checksum += timed.at(time).x + timed.derivative(time).y + motion.position(time).z + motion.direction(time).x +
+                motion.distance().velocity(time) + turn.at(time).w;
+  }
+  path.sample_equally(samples);
+  CHECK(allocations.load() == before);
+  CHECK(std::isfinite(checksum + samples[7].x));
 }

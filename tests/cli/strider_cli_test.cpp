@@ -31,7 +31,7 @@ Run strider(const std::string& arguments) {
 }  // namespace
 
 TEST_CASE("strider --help and every subcommand's --help succeed") {
-  for (const char* arguments : {"--help", "info --help", "fk --help"}) {
+  for (const char* arguments : {"--help", "info --help", "fk --help", "walk --help"}) {
     const Run run = strider(arguments);
     CHECK(run.exit_code == 0);
     CHECK_THAT(run.output, Contains("usage: strider"));
@@ -83,7 +83,9 @@ TEST_CASE("bad arguments give a clear message and exit code 2") {
     CHECK_THAT(run.output, Contains(message));
   };
   expect_usage_error("", "strider: missing command");
-  expect_usage_error("walk", "strider: unknown command \"walk\"");
+  expect_usage_error("run", "strider: unknown command \"run\"");
+  expect_usage_error("walk --cadence 200", "step_frequency 200 steps/min");
+  expect_usage_error("walk --fps 0", "strider: --fps: must be in (0, 1000]");
   expect_usage_error("fk --bogus", "strider: unknown option \"--bogus\"");
   expect_usage_error("fk --euler", "strider: --euler: missing value");
   expect_usage_error("fk --euler l_tail=0,0,0", "strider: --euler: no joint \"l_tail\" in Little");
@@ -100,4 +102,28 @@ TEST_CASE("a model that cannot be loaded exits 1 with the loader's message") {
   const Run run = strider("info /nonexistent.xml");
   CHECK(run.exit_code == 1);
   CHECK_THAT(run.output, Contains("strider: /nonexistent.xml: cannot read"));
+}
+
+TEST_CASE("strider walk prints frames at the asked rate as JSON") {
+  const Run run = strider("walk --seconds 0.5 --fps 30");
+  REQUIRE(run.exit_code == 0);
+  const auto out = nlohmann::json::parse(run.output);
+  CHECK(out["joints"].size() == 25);
+  REQUIRE(out["frames"].size() == 16);
+  CHECK(out["frames"][15]["time"].get<double>() == Approx(0.5));
+  CHECK(out["frames"][3]["rotations"].size() == 25);
+  CHECK(out["gait"]["step_frequency"].get<double>() == Approx(110.0));
+}
+
+TEST_CASE("strider walk writes BVH") {
+  const std::string path = "/tmp/strider_cli_walk_test.bvh";
+  const Run run = strider("walk --seconds 0.25 --fps 20 --bvh " + path);
+  REQUIRE(run.exit_code == 0);
+  std::FILE* file = std::fopen(path.c_str(), "r");
+  REQUIRE(file != nullptr);
+  std::array<char, 10> start{};
+  CHECK(std::fread(start.data(), 1, 9, file) == 9);
+  std::fclose(file);
+  std::remove(path.c_str());
+  CHECK(std::string(start.data()) == "HIERARCHY");
 }

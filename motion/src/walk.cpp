@@ -1,0 +1,378 @@
+#include "strider/motion/walk.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+namespace strider::motion {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr int left = 0;
+constexpr int right = 1;
+constexpr double degree = pi / 180.0;
+constexpr double swing_knee_peak = 60.0 * degree;  // normal gait: 55-65 degrees early in swing
+constexpr double toe_off_pitch = 35.0 * degree;    // the foot's rise about its toe when it leaves the ground
+constexpr double heel_off_fraction = 0.9;          // of a step after heel strike: as the other foot passes
+constexpr int pelvis_keys_per_cycle = 96;
+constexpr double reach_margin = 0.998;
+constexpr double pelvis_softness = 0.004;  // of body height: how gently the pelvis passes between its limits  // of a leg's longest reach, kept in hand against interpolation
+const glm::dvec3 up(0.0, 1.0, 0.0);
+
+glm::dquat about_x(double angle) { return glm::angleAxis(angle, glm::dvec3(1.0, 0.0, 0.0)); }
+glm::dquat about_y(double angle) { return glm::angleAxis(angle, glm::dvec3(0.0, 1.0, 0.0)); }
+glm::dquat about_z(double angle) { return glm::angleAxis(angle, glm::dvec3(0.0, 0.0, 1.0)); }
+
+double smoothstep(double x) {
+  const double t = std::clamp(x, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// The distance from hip to ankle when the knee is flexed by `flexion` (the angle between thigh and
+// shank), for a hinge perpendicular to both.
+double leg_reach(double thigh, double shank, double flexion) {
+  return std::sqrt(thigh * thigh + shank * shank + 2.0 * thigh * shank * std::cos(flexion));
+}
+
+double flexion_at_reach(double thigh, double shank, double reach) {
+  const double c = (reach * reach - thigh * thigh - shank * shank) / (2.0 * thigh * shank);
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+}  // namespace
+
+Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGait& gait,
+                                      std::optional<Curve<2>> ground_path) {
+  if (!skeleton) return std::string("no skeleton");
+  const Skeleton& s = *skeleton;
+  Walk walk;
+  walk.skeleton_ = skeleton;
+  walk.gait_ = gait;
+  walk.ground_path_ = std::move(ground_path);
+  const auto root = s.find_joint("HumanoidRoot");
+  if (!root || *root != 0) return std::string("the walk needs HumanoidRoot as the skeleton's root joint");
+  walk.root_ = *root;
+  for (int side : {left, right}) {
+    auto leg = LimbChain::build(skeleton, side == left ? Limb::left_leg : Limb::right_leg);
+    if (!leg) return "the walk needs legs: " + leg.error();
+    walk.legs_[side] = std::move(leg).value();
+  }
+
+  // Rest geometry: the hips about their midpoint, the feet, and the knees' rest flexion.
+  const auto hip_centre = [&](int side) { return s.rest_centres()[walk.legs_[side]->root_joint()]; };
+  const glm::dvec3 hip_middle = 0.5 * (hip_centre(left) + hip_centre(right));
+  walk.hips_to_root_ = s.rest_centres()[walk.root_] - hip_middle;
+  double rest_flexion = 0.0;
+  for (int side : {left, right}) {
+    const LimbChain& leg = *walk.legs_[side];
+    walk.hip_offset_[side] = hip_centre(side) - hip_middle;
+    const glm::dvec3 ankle = s.rest_centres()[leg.end_joint()];
+    walk.foot_side_[side] = ankle.x;
+    walk.ankle_height_[side] = ankle.y;
+    walk.thigh_[side] = glm::length(s.rest_offsets()[leg.middle_joint()]);
+    walk.shank_[side] = glm::length(s.rest_offsets()[leg.end_joint()]);
+    rest_flexion = std::max(rest_flexion, angle_between(s.rest_offsets()[leg.middle_joint()], s.rest_offsets()[leg.end_joint()]));
+    for (std::size_t j = 0; j < s.joint_count(); ++j) {
+      if (s.parents()[j] == leg.end_joint()) walk.toe_[side] = static_cast<int>(j);
+    }
+  }
+  // A stance knee bent enough that the leg keeps a margin of reach, more at loading response.
+  double reaching = rest_flexion;
+  for (int side : {left, right}) {
+    const double margin = reach_margin * walk.legs_[side]->max_reach();
+    reaching = std::max(reaching, flexion_at_reach(walk.thigh_[side], walk.shank_[side], margin));
+  }
+  walk.reaching_knee_flexion_ = reaching;
+  const double heel_strike = std::max(reaching, rest_flexion + 3.0 * degree);
+  walk.stance_knee_ = {heel_strike, std::max(heel_strike + 3.0 * degree, gait.stance_knee_flexion),
+                       heel_strike + 2.0 * degree};
+  walk.plant_lead_ = 0.5 * (gait.step_length + gait.velocity * gait.double_support_time);
+  walk.heel_off_ = heel_off_fraction * gait.step_time;
+  walk.toe_off_rise_ = walk.toe_[left] >= 0 && walk.toe_[right] >= 0 ? toe_off_pitch : 0.0;
+
+  walk.spine_[0] = s.find_joint("vl5").value_or(-1);
+  walk.spine_[1] = s.find_joint("vt6").value_or(-1);
+  for (int side : {left, right}) {
+    auto arm = LimbChain::build(skeleton, side == left ? Limb::left_arm : Limb::right_arm);
+    if (!arm) continue;
+    walk.shoulder_[side] = arm.value().root_joint();
+    walk.elbow_[side] = arm.value().middle_joint();
+    const glm::dvec3 upper_arm = glm::normalize(s.rest_offsets()[walk.elbow_[side]]);
+    const glm::dvec3 axis = glm::cross(upper_arm, -up);
+    walk.arm_hang_[side] = glm::length(axis) > 1e-9 ? glm::angleAxis(angle_between(upper_arm, -up), glm::normalize(axis))
+                                                    : glm::dquat(1.0, 0.0, 0.0, 0.0);
+    // A relaxed bend about the humanoid's lateral axis, as that axis lies once the arm hangs.
+    walk.elbow_bend_[side] = glm::angleAxis(-0.3, glm::conjugate(walk.arm_hang_[side]) * glm::dvec3(1.0, 0.0, 0.0));
+  }
+
+  for (int side : {left, right}) {
+    glm::dvec3 toe_off_ankle;
+    glm::dquat toe_off_foot;
+    walk.planted_foot(side, 0.0, walk.toe_off_rise_, toe_off_ankle, toe_off_foot);
+    walk.swing_span_[side] = 2.0 * gait.step_length - (toe_off_ankle.z - walk.plant_lead_);
+    walk.swing_start_rise_[side] = toe_off_ankle.y - walk.ankle_height_[side];
+  }
+
+  // The pelvis height and the swing depend on each other: a lower pelvis lets the swinging leg reach
+  // its path, a higher swing bends the knee more. A few rounds settle both.
+  if (auto error = walk.fit_pelvis_height(false)) return *error;
+  const auto fit_swings = [&walk]() -> std::optional<std::string> {
+    for (int side : {left, right}) {
+      if (auto error = walk.fit_swing(side)) return error;
+    }
+    return std::nullopt;
+  };
+  for (int round = 0; round < 3; ++round) {
+    if (auto error = fit_swings()) return *error;
+    if (auto error = walk.fit_pelvis_height(true)) return *error;
+  }
+  if (auto error = fit_swings()) return *error;
+  return walk;
+}
+
+// At each of many times in a cycle, the highest pelvis at which the leading stance knee has no less
+// than its flexion and every other leg still reaches its foot.
+std::optional<std::string> Walk::fit_pelvis_height(bool swing_legs_reach) {
+  const ResolvedGait& gait = gait_;
+  const std::array<double, 4> flexion_times = {0.0, gait.double_support_time,
+                                               0.5 * (gait.step_time + gait.double_support_time), gait.step_time};
+  const std::array<CurvePoint<1>, 4> flexions = {
+      CurvePoint<1>(stance_knee_.heel_strike), CurvePoint<1>(stance_knee_.loading_response),
+      CurvePoint<1>(stance_knee_.mid_stance), CurvePoint<1>(stance_knee_.mid_stance)};
+  auto leading_knee = TimedCurve<1>::cardinal(flexion_times, flexions);
+  if (!leading_knee) return "stance knee: " + leading_knee.error();
+  const double reaching = reaching_knee_flexion_;
+  const double cycle = gait.cycle_time;
+  std::array<double, pelvis_keys_per_cycle + 4> key_times{};
+  std::array<CurvePoint<1>, pelvis_keys_per_cycle + 4> key_heights{};
+  for (int i = 0; i < pelvis_keys_per_cycle; ++i) {
+    const double time = cycle * i / pelvis_keys_per_cycle;
+    std::array<double, 2> limits{};
+    for (int side : {left, right}) {
+      const double since_strike = std::fmod(time - side * gait.step_time + cycle, cycle);
+      if (since_strike < gait.step_time) {
+        limits[side] = stance_hip_height(side, time, leading_knee.value().at(since_strike).x);
+      } else if (since_strike <= gait.stance_time || swing_legs_reach) {
+        limits[side] = stance_hip_height(side, time, reaching);
+      } else {
+        limits[side] = std::numeric_limits<double>::infinity();
+      }
+    }
+    // A smooth minimum, below both: where one leg's limit takes over from the other's the pelvis
+    // turns gently instead of at a kink.
+    const double lower = std::min(limits[0], limits[1]);
+    const double upper = std::max(limits[0], limits[1]);
+    const double softness = pelvis_softness * skeleton_->body_height();
+    const double height = std::isinf(upper) ? lower : lower - softness * std::log1p(std::exp(-(upper - lower) / softness));
+    key_times[i + 2] = time;
+    key_heights[i + 2] = CurvePoint<1>(height);
+  }
+  for (int i = 0; i < 2; ++i) {  // two keys of the neighbouring cycles on each side: a smooth repeat
+    key_times[i] = key_times[pelvis_keys_per_cycle + i] - cycle;
+    key_heights[i] = key_heights[pelvis_keys_per_cycle + i];
+    key_times[pelvis_keys_per_cycle + 2 + i] = key_times[2 + i] + cycle;
+    key_heights[pelvis_keys_per_cycle + 2 + i] = key_heights[2 + i];
+  }
+  auto pelvis_height = TimedCurve<1>::cardinal(key_times, key_heights);
+  if (!pelvis_height) return "pelvis height: " + pelvis_height.error();
+  pelvis_height_ = std::move(pelvis_height).value();
+  return std::nullopt;
+}
+
+// The swing path from the toe-off ankle to the next plant, rising to `lift` above the plant.
+std::optional<std::string> Walk::build_swing(int side, double lift) {
+  const double span = swing_span_[side];
+  const double rise = swing_start_rise_[side];
+  // Up from the toe-off height first, so that the toe clears the ground as the foot turns flat.
+  const std::array<CurvePoint<2>, 5> knots = {CurvePoint<2>(0.0, rise), CurvePoint<2>(0.12 * span, rise + 0.6 * (lift - rise)),
+                                              CurvePoint<2>(0.35 * span, lift), CurvePoint<2>(0.7 * span, 0.55 * lift),
+                                              CurvePoint<2>(span, 0.0)};
+  auto path = Curve<2>::cardinal(knots);
+  if (!path) return "swing path: " + path.error();
+  const double length = path.value().length();
+  const std::array<double, 3> times = {0.0, 0.5 * gait_.swing_time, gait_.swing_time};
+  const std::array<double, 3> speeds = {0.0, 2.0 * length / gait_.swing_time, 0.0};
+  auto distance = DistanceCurve::from_velocity(times, speeds);
+  if (!distance) return "swing distance: " + distance.error();
+  swing_path_[side] = std::move(path).value();
+  swing_distance_[side] = std::move(distance).value();
+  swing_lift_[side] = lift;
+  return std::nullopt;
+}
+
+// The lift at which the swinging knee peaks at swing_knee_peak, by the secant method.
+std::optional<std::string> Walk::fit_swing(int side) {
+  const auto peak_flexion = [this, side](double lift) {
+    if (build_swing(side, lift)) return 0.0;
+    double peak = 0.0;
+    const double first_strike = side * gait_.step_time;
+    for (int i = 0; i <= 100; ++i) {
+      const double time = first_strike + gait_.stance_time + gait_.swing_time * i / 100.0;
+      glm::dvec3 ankle;
+      glm::dquat foot;
+      place_foot(side, time, ankle, foot);
+      const double reach = glm::length(ankle - hip_position(side, time));
+      peak = std::max(peak, flexion_at_reach(thigh_[side], shank_[side], reach));
+    }
+    return peak;
+  };
+  const double height = skeleton_->body_height();
+  const double lowest = swing_start_rise_[side] + 0.01 * height;
+  double low = std::max(lowest, 0.02 * height);
+  double high = 0.15 * height;
+  double miss_low = peak_flexion(low) - swing_knee_peak;
+  double miss_high = peak_flexion(high) - swing_knee_peak;
+  for (int i = 0; i < 30 && std::abs(miss_high) > 1e-6 && miss_high != miss_low; ++i) {
+    const double next = std::clamp(high - miss_high * (high - low) / (miss_high - miss_low), lowest, 0.3 * height);
+    low = high;
+    miss_low = miss_high;
+    high = next;
+    miss_high = peak_flexion(high) - swing_knee_peak;
+  }
+  return build_swing(side, high);
+}
+
+Walk::Ground Walk::ground_at(double distance) const {
+  Ground ground;
+  if (!ground_path_) {
+    ground.point = {0.0, 0.0, distance};
+    return ground;
+  }
+  const Curve<2>& path = *ground_path_;
+  const double along = std::clamp(distance, 0.0, path.length());
+  const CurvePoint<2> point = path.at_length(along);
+  const CurvePoint<2> tangent = path.tangent_at_length(along);
+  const double beyond = distance - along;  // past either end: straight on along the end tangent
+  ground.point = {point.x + beyond * tangent.x, 0.0, point.y + beyond * tangent.y};
+  ground.forward = {tangent.x, 0.0, tangent.y};
+  ground.left = {tangent.y, 0.0, -tangent.x};
+  ground.heading = std::atan2(tangent.x, tangent.y);
+  return ground;
+}
+
+double Walk::lateral_at(double time) const {
+  // Toward the stance leg, furthest at mid-stance.
+  const double left_mid_stance = 0.5 * (gait_.step_time + gait_.double_support_time);
+  return gait_.lateral_displacement * std::cos(2.0 * pi * (time - left_mid_stance) / gait_.cycle_time);
+}
+
+double Walk::pelvic_rotation_at(double time) const {
+  // The swing side's hip leads: the left hip is forward as the left heel strikes.
+  return -gait_.pelvic_rotation * std::cos(2.0 * pi * time / gait_.cycle_time);
+}
+
+double Walk::pelvic_tilt_at(double time) const {
+  // The swing side's hip drops, from the end of double support.
+  return gait_.pelvic_tilt * std::sin(2.0 * pi * (time - 0.5 * gait_.double_support_time) / gait_.cycle_time);
+}
+
+glm::dquat Walk::pelvis_orientation(double heading, double time) const {
+  return about_y(heading + pelvic_rotation_at(time)) * about_z(pelvic_tilt_at(time));
+}
+
+// Where the hip is at `time` once the pelvis height is known.
+glm::dvec3 Walk::hip_position(int side, double time) const {
+  const Ground ground = ground_at(gait_.velocity * time);
+  const double height = pelvis_height_->at(std::fmod(time, gait_.cycle_time)).x;
+  return ground.point + ground.left * lateral_at(time) + up * height +
+         pelvis_orientation(ground.heading, time) * hip_offset_[side];
+}
+
+// The hip midpoint's height at which the stance hip reaches its ankle with the knee so flexed.
+double Walk::stance_hip_height(int side, double time, double knee_flexion) const {
+  const Ground ground = ground_at(gait_.velocity * time);
+  const glm::dvec3 hip =
+      ground.point + ground.left * lateral_at(time) + pelvis_orientation(ground.heading, time) * hip_offset_[side];
+  glm::dvec3 ankle;
+  glm::dquat foot;
+  place_foot(side, time, ankle, foot);
+  const double reach = leg_reach(thigh_[side], shank_[side], knee_flexion);
+  const double horizontal = std::hypot(hip.x - ankle.x, hip.z - ankle.z);
+  return ankle.y + std::sqrt(std::max(0.0, reach * reach - horizontal * horizontal)) - hip.y;
+}
+
+// The foot's pitch about its toe, from heel-off to toe-off.
+double Walk::heel_rise(double since_strike) const {
+  return toe_off_rise_ * smoothstep((since_strike - heel_off_) / (gait_.stance_time - heel_off_));
+}
+
+// The ankle and foot of the plant made at `strike_time`, the heel risen by `rise` about the toe.
+void Walk::planted_foot(int side, double strike_time, double rise, glm::dvec3& ankle, glm::dquat& orientation) const {
+  const Ground ground = ground_at(gait_.velocity * strike_time + plant_lead_);
+  const glm::dquat yaw = about_y(ground.heading);
+  const glm::dvec3 flat = ground.point + ground.left * foot_side_[side] + up * ankle_height_[side];
+  orientation = yaw * about_x(rise);
+  ankle = flat;
+  if (toe_[side] < 0 || rise == 0.0) return;
+  const glm::dvec3& toe_from_ankle = skeleton_->rest_offsets()[toe_[side]];
+  const glm::dvec3 toe = flat + yaw * toe_from_ankle;
+  ankle = toe - orientation * toe_from_ankle;
+}
+
+void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const {
+  const double first_strike = side * gait_.step_time;
+  const double cycles = std::floor((time - first_strike) / gait_.cycle_time);
+  const double strike = first_strike + cycles * gait_.cycle_time;
+  const double since_strike = time - strike;
+  if (since_strike <= gait_.stance_time) {
+    planted_foot(side, strike, heel_rise(since_strike), ankle, orientation);
+    return;
+  }
+  glm::dvec3 from;
+  glm::dquat from_foot;
+  planted_foot(side, strike, toe_off_rise_, from, from_foot);
+  glm::dvec3 to;
+  glm::dquat to_foot;
+  planted_foot(side, strike + gait_.cycle_time, 0.0, to, to_foot);
+  const Curve<2>& path = *swing_path_[side];
+  const double travelled = swing_distance_[side]->distance(since_strike - gait_.stance_time);
+  const CurvePoint<2> along = path.at_length(std::min(travelled, path.length()));
+  const double fraction = along.x / swing_span_[side];
+  glm::dvec3 horizontal = (to - from) * fraction;
+  horizontal.y = 0.0;
+  ankle = from + horizontal;
+  ankle.y = to.y + along.y;
+  orientation = glm::slerp(from_foot, to_foot, smoothstep(fraction / 0.4));  // flat again early in the swing
+}
+
+void Walk::sample(double time, Pose& pose) const {
+  std::fill(pose.local_rotations.begin(), pose.local_rotations.end(), glm::dquat(1.0, 0.0, 0.0, 0.0));
+  const Skeleton& skeleton = *skeleton_;
+  const double cycle_time = std::fmod(time, gait_.cycle_time);
+  const Ground ground = ground_at(gait_.velocity * time);
+  const glm::dquat pelvis = pelvis_orientation(ground.heading, time);
+  const glm::dvec3 hips = ground.point + ground.left * lateral_at(time) + up * pelvis_height_->at(cycle_time).x;
+  pose.root_translation = hips + pelvis * hips_to_root_ - skeleton.rest_centres()[root_];
+  pose.local_rotations[root_] = pelvis;
+
+  // The spine turns back what the pelvis turns, so the chest faces the way of travel.
+  const glm::dquat counter = about_y(-0.5 * pelvic_rotation_at(time)) * about_z(-0.5 * pelvic_tilt_at(time));
+  for (int vertebra : spine_) {
+    if (vertebra >= 0) pose.local_rotations[vertebra] = counter;
+  }
+
+  for (int side : {left, right}) {
+    LimbGoal goal;
+    goal.kind = GoalKind::pose;
+    place_foot(side, time, goal.position, goal.orientation);
+    LimbOptions options;
+    options.swivel.mode = SwivelMode::pole;  // the knee points the way of travel
+    options.swivel.pole = goal.position + ground.forward * (10.0 * skeleton.body_height()) + up * skeleton.body_height();
+    legs_[side]->solve(goal, options, pose);
+  }
+
+  // Each arm swings with the opposite leg: the left arm is back as the left heel strikes.
+  const double swing = gait_.arm_swing * std::cos(2.0 * pi * cycle_time / gait_.cycle_time);
+  for (int side : {left, right}) {
+    if (shoulder_[side] < 0) continue;
+    pose.local_rotations[shoulder_[side]] = about_x(side == left ? swing : -swing) * arm_hang_[side];
+    pose.local_rotations[elbow_[side]] = elbow_bend_[side];
+  }
+}
+
+}  // namespace strider::motion

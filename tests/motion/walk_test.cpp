@@ -1,0 +1,276 @@
+#include "strider/motion/walk.h"
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "strider/motion/default_humanoid.h"
+
+using namespace strider::motion;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double degree = pi / 180.0;
+constexpr double frame_rate = 1000.0;  // frames per second the walks are measured at
+
+ResolvedGait gait_for(const Skeleton& skeleton, GaitParameters parameters = {}) {
+  auto gait = resolve_gait(parameters, skeleton.body_height());
+  REQUIRE(gait.ok());
+  return gait.value();
+}
+
+Walk walk_of(SharedSkeleton skeleton, const ResolvedGait& gait, std::optional<Curve<2>> path = std::nullopt) {
+  auto walk = Walk::build(std::move(skeleton), gait, std::move(path));
+  REQUIRE(walk.ok());
+  return std::move(walk).value();
+}
+
+int joint(const Skeleton& skeleton, std::string_view name) {
+  const auto index = skeleton.find_joint(name);
+  REQUIRE(index.has_value());
+  return *index;
+}
+
+// A humanoid of other proportions than the Little's, in metres and H-Anim's frame: straight legs
+// at rest, a short trunk, narrow hips.
+SharedSkeleton long_legged() {
+  const auto node = [](std::string name, glm::dvec3 centre, std::vector<RawJoint> children = {}) {
+    RawJoint joint;
+    joint.name = std::move(name);
+    joint.centre = centre;
+    joint.children = std::move(children);
+    return joint;
+  };
+  const auto leg = [&](const std::string& side, double x) {
+    RawJoint knee = node(side + "knee", {x, 0.52, 0.0}, {node(side + "ankle", {x, 0.08, 0.0}, {node(side + "midtarsal", {x, 0.0, 0.16})})});
+    knee.limits[Axis::x] = AngleRange{0.0, 2.6};
+    return node(side + "hip", {x, 1.0, 0.0}, {knee});
+  };
+  RawHumanoid raw;
+  raw.name = "LongLegs";
+  raw.roots.push_back(node("HumanoidRoot", {0.0, 1.02, 0.0},
+                           {node("sacroiliac", {0.0, 1.0, 0.0}, {leg("l_", 0.09), leg("r_", -0.09)}),
+                            node("vl5", {0.0, 1.1, 0.0}, {node("vt6", {0.0, 1.3, 0.0}, {node("skullbase", {0.0, 1.6, 0.0})})})}));
+  auto built = Skeleton::build(raw);
+  REQUIRE(built.ok());
+  return std::make_shared<const Skeleton>(std::move(built).value());
+}
+
+// Frames of a walk, with the world pose of each.
+struct Recording {
+  std::vector<double> times;
+  std::vector<Pose> poses;
+  std::vector<WorldPose> worlds;
+};
+
+Recording record(const Walk& walk, double from, double to) {
+  const Skeleton& skeleton = walk.skeleton();
+  Recording recording;
+  for (double time = from; time <= to; time += 1.0 / frame_rate) {
+    Pose pose(skeleton);
+    walk.sample(time, pose);
+    WorldPose world(skeleton);
+    forward_kinematics(skeleton, pose, world);
+    recording.times.push_back(time);
+    recording.poses.push_back(std::move(pose));
+    recording.worlds.push_back(std::move(world));
+  }
+  return recording;
+}
+
+// A foot is down while its toe is as low as it stands at rest and does not move.
+std::vector<bool> foot_down(const Recording& recording, const Skeleton& skeleton, int toe) {
+  const double tolerance = 1e-7 * skeleton.body_height();
+  const double standing = skeleton.rest_centres()[toe].y;
+  std::vector<bool> down(recording.times.size(), false);
+  for (std::size_t i = 1; i < down.size(); ++i) {
+    const glm::dvec3& now = recording.worlds[i].positions[toe];
+    const glm::dvec3& before = recording.worlds[i - 1].positions[toe];
+    down[i] = now.y < standing + tolerance && glm::length(now - before) < tolerance;
+  }
+  return down;
+}
+
+// The furthest a toe moves while down.
+double slide(const Recording& recording, const Skeleton& skeleton, int toe) {
+  const auto down = foot_down(recording, skeleton, toe);
+  glm::dvec3 planted(0.0);
+  double furthest = 0.0;
+  for (std::size_t i = 1; i < down.size(); ++i) {
+    if (down[i] && !down[i - 1]) planted = recording.worlds[i - 1].positions[toe];
+    if (down[i]) furthest = std::max(furthest, glm::length(recording.worlds[i].positions[toe] - planted));
+  }
+  return furthest;
+}
+
+// The times at which a foot comes down.
+std::vector<double> strikes(const Recording& recording, const std::vector<bool>& down) {
+  std::vector<double> times;
+  for (std::size_t i = 2; i < down.size(); ++i) {
+    if (down[i] && !down[i - 1]) times.push_back(recording.times[i]);
+  }
+  return times;
+}
+
+double knee_flexion(const Skeleton& skeleton, const WorldPose& world, const std::string& side) {
+  const glm::dvec3 thigh = world.positions[joint(skeleton, side + "knee")] - world.positions[joint(skeleton, side + "hip")];
+  const glm::dvec3 shank = world.positions[joint(skeleton, side + "ankle")] - world.positions[joint(skeleton, side + "knee")];
+  return std::atan2(glm::length(glm::cross(thigh, shank)), glm::dot(thigh, shank));
+}
+
+}  // namespace
+
+TEST_CASE("a walk's measured step length, cadence and double support follow formulas 4.6-4.11", "[walk]") {
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const Walk walk = walk_of(skeleton, gait);
+    const Recording recording = record(walk, 0.5, 0.5 + 3.0 * gait.cycle_time);
+    const auto left_down = foot_down(recording, *skeleton, joint(*skeleton, "l_midtarsal"));
+    const auto right_down = foot_down(recording, *skeleton, joint(*skeleton, "r_midtarsal"));
+    const auto left_strikes = strikes(recording, left_down);
+    const auto right_strikes = strikes(recording, right_down);
+    REQUIRE(left_strikes.size() >= 2);
+    REQUIRE(right_strikes.size() >= 2);
+    const double cycle = left_strikes[1] - left_strikes[0];
+    CHECK(cycle == Approx(gait.cycle_time).epsilon(0.01));
+    CHECK(120.0 / cycle == Approx(gait.step_frequency).epsilon(0.01));  // steps per minute
+    const auto toe_at = [&](double time, const char* name) {
+      const auto i = static_cast<std::size_t>(std::lround((time - recording.times[0]) * frame_rate));
+      return recording.worlds[i].positions[joint(*skeleton, name)];
+    };
+    const double step = std::abs(toe_at(right_strikes[0] + 0.01, "r_midtarsal").z - toe_at(left_strikes[0] + 0.01, "l_midtarsal").z);
+    CHECK(std::fmod(step, 2.0 * gait.step_length) == Approx(gait.step_length).epsilon(0.01));
+    std::size_t both = 0;
+    for (std::size_t i = 0; i < left_down.size(); ++i) both += left_down[i] && right_down[i];
+    CHECK(static_cast<double>(both) / static_cast<double>(left_down.size()) == Approx(gait.double_support_fraction).epsilon(0.01));
+  }
+}
+
+TEST_CASE("pelvic rotation and tilt swing by their parameters", "[walk]") {
+  GaitParameters parameters;
+  parameters.pelvic_rotation = 4.0 * degree;
+  parameters.pelvic_tilt = 6.0 * degree;
+  const ResolvedGait gait = gait_for(*little_humanoid(), parameters);
+  const Walk walk = walk_of(little_humanoid(), gait);
+  const Recording recording = record(walk, 0.0, gait.cycle_time);
+  double rotation = 0.0;
+  double tilt = 0.0;
+  for (const Pose& pose : recording.poses) {
+    const glm::dvec3 euler = euler_from_rotation(pose.local_rotations[0]);  // Ry(rotation) Rz(tilt)
+    CHECK(std::abs(euler.x) < 1e-9);
+    rotation = std::max(rotation, std::abs(euler.y));
+    tilt = std::max(tilt, std::abs(euler.z));
+  }
+  CHECK(rotation == Approx(4.0 * degree).margin(0.1 * degree));
+  CHECK(tilt == Approx(6.0 * degree).margin(0.1 * degree));
+}
+
+TEST_CASE("a planted foot does not slide and no foot goes below the ground", "[walk]") {
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const Walk walk = walk_of(skeleton, gait);
+    const Recording recording = record(walk, 0.0, 2.0 * gait.cycle_time);
+    for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
+      CHECK(slide(recording, *skeleton, joint(*skeleton, toe)) < 0.0005 * skeleton->body_height());
+    }
+    for (const char* ankle : {"l_ankle", "r_ankle"}) {  // nor, while the foot is flat, its ankle
+      CHECK(slide(recording, *skeleton, joint(*skeleton, ankle)) < 0.0005 * skeleton->body_height());
+    }
+    double lowest = 0.0;  // the ground is y = 0
+    for (const WorldPose& world : recording.worlds) {
+      for (const char* name : {"l_ankle", "r_ankle", "l_midtarsal", "r_midtarsal"}) {
+        lowest = std::min(lowest, world.positions[joint(*skeleton, name)].y);
+      }
+    }
+    CHECK(lowest > -1e-9 * skeleton->body_height());
+  }
+}
+
+TEST_CASE("a walk keeps every joint limit, the knees never hyperextend, and joints turn at bounded speed", "[walk]") {
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const Walk walk = walk_of(skeleton, gait);
+    const Recording recording = record(walk, 0.0, 2.0 * gait.cycle_time);
+    double fastest = 0.0;
+    for (std::size_t i = 0; i < recording.poses.size(); ++i) {
+      CHECK_FALSE(first_limit_violation(*skeleton, recording.poses[i], 1e-9).has_value());
+      for (const char* side : {"l_", "r_"}) CHECK(knee_flexion(*skeleton, recording.worlds[i], side) > 0.0);
+      if (i == 0) continue;
+      for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
+        const glm::dquat& a = recording.poses[i - 1].local_rotations[j];
+        const glm::dquat& b = recording.poses[i].local_rotations[j];
+        const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(a, b))));
+        fastest = std::max(fastest, turn * frame_rate);
+      }
+    }
+    CHECK(fastest < 25.0);  // rad/s: no jumps (a human knee peaks near 8; these long steps are quicker)
+  }
+}
+
+TEST_CASE("the knee flexes 50-70 degrees in swing and 10-25 degrees at loading response", "[walk]") {
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const Walk walk = walk_of(skeleton, gait);
+    const Recording recording = record(walk, 0.0, gait.cycle_time);
+    double swing_peak = 0.0;
+    double loading_peak = 0.0;
+    for (std::size_t i = 0; i < recording.times.size(); ++i) {
+      const double flexion = knee_flexion(*skeleton, recording.worlds[i], "l_");
+      const double phase = recording.times[i];  // the left heel strikes at 0
+      if (phase > gait.stance_time) swing_peak = std::max(swing_peak, flexion);
+      if (phase < 0.2 * gait.stance_time) loading_peak = std::max(loading_peak, flexion);
+    }
+    INFO(skeleton->name());
+    CHECK(swing_peak / degree >= 50.0);
+    CHECK(swing_peak / degree <= 70.0);
+    CHECK(loading_peak / degree >= 10.0);
+    CHECK(loading_peak / degree <= 25.0);
+  }
+}
+
+TEST_CASE("a walk's pose depends on the time alone", "[walk]") {
+  const ResolvedGait gait = gait_for(*little_humanoid());
+  const Walk walk = walk_of(little_humanoid(), gait);
+  const Walk again = walk_of(little_humanoid(), gait);
+  Pose forward(*little_humanoid());
+  Pose backward(*little_humanoid());
+  for (double time : {0.3, 7.25, 1.0, 0.0}) {
+    walk.sample(time, forward);
+    walk.sample(13.0, backward);  // a frame far away in between changes nothing
+    again.sample(time, backward);
+    CHECK(forward.root_translation == backward.root_translation);
+    CHECK(forward.local_rotations == backward.local_rotations);
+  }
+}
+
+TEST_CASE("a walk along a curved path follows it, feet planted", "[walk]") {
+  const SharedSkeleton little = little_humanoid();
+  const double height = little->body_height();
+  const std::vector<CurvePoint<2>> knots = {{0.0, 0.0}, {0.0, 4.0 * height}, {2.0 * height, 8.0 * height}, {6.0 * height, 10.0 * height}};
+  auto path = Curve<2>::cardinal(knots);
+  REQUIRE(path.ok());
+  const ResolvedGait gait = gait_for(*little);
+  const Walk walk = walk_of(little, gait, path.value());
+  const double duration = path.value().length() / gait.velocity;
+  const Recording recording = record(walk, 0.0, duration);
+  for (std::size_t i = 0; i < recording.times.size(); i += 50) {
+    const glm::dvec3 hips = recording.worlds[i].positions[joint(*little, "sacroiliac")];
+    const CurvePoint<2> on_path = path.value().at_length(gait.velocity * recording.times[i]);
+    CHECK(std::hypot(hips.x - on_path.x, hips.z - on_path.y) < 0.1 * height);
+  }
+  for (const char* toe : {"l_midtarsal", "r_midtarsal"}) CHECK(slide(recording, *little, joint(*little, toe)) < 0.0005 * height);
+}
+
+TEST_CASE("a walk needs legs", "[walk]") {
+  RawHumanoid raw;
+  raw.roots.push_back(RawJoint{});
+  raw.roots[0].name = "HumanoidRoot";
+  auto skeleton = Skeleton::build(raw);
+  REQUIRE(skeleton.ok());
+  auto walk = Walk::build(std::make_shared<const Skeleton>(std::move(skeleton).value()), gait_for(*little_humanoid()));
+  REQUIRE_FALSE(walk.ok());
+  CHECK(walk.error() == "the walk needs legs: no joint \"l_hip\" in humanoid \"\"");
+}
