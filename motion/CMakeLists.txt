@@ -25,4 +25,6 @@ target_include_directories(strider_motion
   PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_link_libraries(strider_motion PUBLIC glm::glm PRIVATE tinyxml2::tinyxml2 strider::warnings)
+# Nothing here reads errno, so square roots need no call-out for it on the hot paths.
+target_compile_options(strider_motion PRIVATE -fno-math-errno)
 set_target_properties(strider_motion PROPERTIES OUTPUT_NAME strider_motion POSITION_INDEPENDENT_CODE ON)

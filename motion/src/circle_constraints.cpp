@@ -129,6 +129,22 @@ LimitBounds LimitBounds::of(const JointLimits& limits) {
   return bounds;
 }
 
+bool LimitBounds::hold_at(const glm::dmat3& rotation) const {
+  // ConstraintSet::add's signs with every harmonic at its constant: the entries of one rotation.
+  const auto r = [&rotation](int row, int column) { return rotation[column][row]; };
+  const auto angle_holds = [](const Ends& ends, double cosine_entry, double sine_entry) {
+    const bool lower = -ends.lower_sin * cosine_entry + ends.lower_cos * sine_entry >= -sign_tolerance;
+    const bool upper = ends.upper_sin * cosine_entry - ends.upper_cos * sine_entry >= -sign_tolerance;
+    return ends.wide ? lower || upper : lower && upper;
+  };
+  if (per_axis[0].limited && !angle_holds(per_axis[0], r(2, 2), -r(1, 2))) return false;
+  if (const Ends& y = per_axis[1]; y.limited) {
+    if (y.lower_cos != 0.0 && r(0, 2) - y.lower_sin < -sign_tolerance) return false;
+    if (y.upper_cos != 0.0 && y.upper_sin - r(0, 2) < -sign_tolerance) return false;
+  }
+  return !per_axis[2].limited || angle_holds(per_axis[2], r(0, 0), -r(0, 1));
+}
+
 void ConstraintSet::add(const LimitBounds& limits, const RotationFamily& family) {
   // R = Rx(x) Ry(y) Rz(z): x = atan2(-R12, R22), y = asin(R02), z = atan2(-R01, R00).
   if (const auto& x = limits.per_axis[0]; x.limited) {

@@ -31,6 +31,16 @@ RotationFamily turned_about(const glm::dvec3& axis, const glm::dmat3& after) {
   return family;
 }
 
+// Rot(axis, angle) * after at one angle.
+glm::dmat3 turned_about(const glm::dvec3& axis, const Direction& angle, const glm::dmat3& after) {
+  glm::dmat3 turned;
+  for (int column = 0; column < 3; ++column) {
+    const glm::dvec3 along = axis * glm::dot(axis, after[column]);
+    turned[column] = (after[column] - along) * angle.c + glm::cross(axis, after[column]) * angle.s + along;
+  }
+  return turned;
+}
+
 // before * Rot(axis, angle)^T * target: the end joint's rotation as the swivel turns the root.
 RotationFamily end_rotation_family(const glm::dvec3& axis, const glm::dmat3& before, const glm::dmat3& target) {
   const RotationFamily turned = turned_about(axis, target);  // Rot(axis, angle) * target
@@ -148,6 +158,7 @@ bool goal_valid(const LimbGoal& goal) {
 // one whose reach is nearest.
 struct LimbChain::HingeChoices {
   std::array<Direction, 2> angles{};
+  std::array<double, 2> radians{};  // the same angles, in (-pi, pi]
   std::size_t count = 0;
   bool within_limits = true;
 };
@@ -238,6 +249,7 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::st
   };
   chain.distance_amplitude_ = std::sqrt(chain.distance_b_ * chain.distance_b_ + chain.distance_c_ * chain.distance_c_);
   chain.longest_hinge_ = normalised(chain.distance_b_, chain.distance_c_);
+  chain.longest_hinge_angle_ = detail::angle_of(chain.longest_hinge_);
   const Direction& longest = chain.longest_hinge_;
   chain.max_reach_ = 0.0;
   chain.min_reach_ = chain.reach_;
@@ -271,9 +283,12 @@ LimbChain::HingeChoices LimbChain::choose_hinge(double distance, bool enforce_li
     const double k = (distance * distance - distance_a_) / distance_amplitude_;
     if (std::abs(k) <= 1.0) {
       const double s = std::sqrt(1.0 - k * k);
+      const double off_longest = std::acos(k);  // half the price of an atan2 of the direction
       for (double side : {rest_side_, -rest_side_}) {
         const Direction angle = rotate(longest, k, side * s);
-        if (allowed(angle)) choices.angles[choices.count++] = angle;
+        if (!allowed(angle)) continue;
+        choices.radians[choices.count] = wrapped_angle(longest_hinge_angle_ + side * off_longest);
+        choices.angles[choices.count++] = angle;
       }
       if (choices.count > 0) return choices;
     }
@@ -301,6 +316,7 @@ LimbChain::HingeChoices LimbChain::choose_hinge(double distance, bool enforce_li
   }
   choices.angles[0] = *std::min_element(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count),
                                         [&](const Direction& a, const Direction& b) { return miss(a) < miss(b); });
+  choices.radians[0] = detail::angle_of(choices.angles[0]);
   choices.count = 1;
   return choices;
 }
@@ -357,9 +373,7 @@ double LimbChain::softened(double distance, const LimbOptions& options) const {
   return soft_start + options.soften * (1.0 - std::exp(-(distance - soft_start) / options.soften));
 }
 
-void LimbChain::set_up_swivel(const Direction& hinge_angle, const glm::dvec3& goal_axis, GoalKind kind,
-                              const glm::dmat3& end_goal, bool enforce_limits, SwivelSetup& setup,
-                              detail::ConstraintSet& constraints) const {
+void LimbChain::set_up_frame(const Direction& hinge_angle, const glm::dvec3& goal_axis, SwivelSetup& setup) const {
   // The limb frame (end direction, hinge axis) at swivel 0 of the root is turned onto the goal frame
   // (goal axis, the hinge axis's rest direction as near as the goal axis allows).
   setup.middle_rotation = hinge_rotation(hinge_axis_, hinge_angle);
@@ -371,17 +385,29 @@ void LimbChain::set_up_swivel(const Direction& hinge_angle, const glm::dvec3& go
   const glm::dmat3 limb_frame(x0, y0, glm::cross(x0, y0));
   const glm::dmat3 goal_frame(goal_axis, setup.frame_y, glm::cross(goal_axis, setup.frame_y));
   setup.swivel_zero = goal_frame * glm::transpose(limb_frame);
+}
+
+void LimbChain::add_swivel_limits(const glm::dvec3& goal_axis, GoalKind kind, const glm::dmat3& end_goal,
+                                  SwivelSetup& setup, detail::ConstraintSet& constraints) const {
   setup.root_family = turned_about(goal_axis, setup.swivel_zero);
   // The end's rotation along the swivel matters only where its limits bound the swivel.
-  const bool end_bounds_swivel = kind != GoalKind::position && enforce_limits && end_bounds_.any();
+  const bool end_bounds_swivel = kind != GoalKind::position && end_bounds_.any();
   if (end_bounds_swivel) {
     const glm::dmat3 before = glm::transpose(setup.swivel_zero * glm::mat3_cast(setup.middle_rotation));
     setup.end_family = end_rotation_family(goal_axis, before, end_goal);
   }
   constraints.clear();
-  if (!enforce_limits) return;
   if (root_bounds_.any()) constraints.add(root_bounds_, setup.root_family);
   if (end_bounds_swivel) constraints.add(end_bounds_, setup.end_family);
+}
+
+// Whether the root at `root` and the end meeting `end_goal` (pose and aim goals) are within limits.
+bool LimbChain::wanted_within_limits(const glm::dmat3& root, const glm::dquat& middle, GoalKind kind,
+                                     const glm::dquat& end_goal) const {
+  if (!root_bounds_.hold_at(root)) return false;
+  if (kind == GoalKind::position || !end_bounds_.any()) return true;
+  const glm::dquat end = glm::conjugate(glm::quat_cast(root) * middle) * end_goal;
+  return end_bounds_.hold_at(glm::mat3_cast(end));
 }
 
 LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
@@ -421,17 +447,21 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
   const HingeChoices hinge = choose_hinge(softened(distance, options), enforce);
 
   // The wanted swivel, then the nearest feasible one; with the other hinge angle when the first
-  // allows no swivel at all.
+  // allows no swivel at all. Where the wanted swivel meets the limits and no arcs are asked for,
+  // the limits are checked at that one rotation and the families along the swivel are not built.
   Direction wanted_swivel = detail::direction_of(options.swivel.angle);
   SwivelSetup setup;
-  detail::ConstraintSet& constraints = solution.swivel_constraints;
+  detail::ConstraintSet constraints;
   Direction hinge_angle;
+  double hinge_radians = 0.0;
   Direction swivel;
+  glm::dmat3 root_matrix(1.0);
   bool swivel_feasible = false;
   bool swivel_as_wanted = false;
   for (std::size_t choice = 0; choice < hinge.count && !swivel_feasible; ++choice) {
     hinge_angle = hinge.angles[choice];
-    set_up_swivel(hinge_angle, goal_axis, goal.kind, end_goal_matrix, enforce, setup, constraints);
+    hinge_radians = hinge.radians[choice];
+    set_up_frame(hinge_angle, goal_axis, setup);
     if (options.swivel.mode == SwivelMode::pole) {
       const glm::dvec3 frame_z = glm::cross(goal_axis, setup.frame_y);
       const glm::dvec3 middle_at_zero = setup.swivel_zero * upper_;
@@ -440,32 +470,44 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
       const Direction pole_side = normalised(glm::dot(setup.frame_y, to_pole), glm::dot(frame_z, to_pole));
       wanted_swivel = {dot(pole_side, middle_side), pole_side.s * middle_side.c - pole_side.c * middle_side.s};
     }
+    if (options.swivel.mode != SwivelMode::automatic && !options.report_feasible_arcs) {
+      root_matrix = turned_about(goal_axis, wanted_swivel, setup.swivel_zero);
+      if (!enforce || wanted_within_limits(root_matrix, setup.middle_rotation, goal.kind, end_goal)) {
+        swivel = wanted_swivel;
+        swivel_feasible = true;
+        swivel_as_wanted = options.swivel.mode != SwivelMode::pole;
+        continue;
+      }
+    }
+    if (enforce) add_swivel_limits(goal_axis, goal.kind, end_goal_matrix, setup, constraints);
+    else setup.root_family = turned_about(goal_axis, setup.swivel_zero);
     if (options.swivel.mode != SwivelMode::automatic) {
       const std::optional<Direction> nearest = detail::nearest_feasible(constraints, wanted_swivel);
       swivel_feasible = nearest.has_value();
       swivel = nearest.value_or(wanted_swivel);
       swivel_as_wanted = options.swivel.mode != SwivelMode::pole && swivel_feasible &&
                          swivel.c == wanted_swivel.c && swivel.s == wanted_swivel.s;
-      continue;
-    }
-    // Automatic: the middle of the longest feasible arc.
-    const detail::ArcSet arcs = constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1}
-                                                    : detail::feasible_arcs(constraints);
-    swivel_feasible = arcs.count > 0;
-    swivel = Direction{};
-    if (swivel_feasible && !arcs.arcs[0].full) {
-      const detail::Arc* longest = &arcs.arcs[0];
-      for (std::size_t i = 1; i < arcs.count; ++i) {
-        if (detail::arc_length(arcs.arcs[i]) > detail::arc_length(*longest)) longest = &arcs.arcs[i];
+    } else {
+      // Automatic: the middle of the longest feasible arc.
+      const detail::ArcSet arcs = constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1}
+                                                      : detail::feasible_arcs(constraints);
+      swivel_feasible = arcs.count > 0;
+      swivel = Direction{};
+      if (swivel_feasible && !arcs.arcs[0].full) {
+        const detail::Arc* longest = &arcs.arcs[0];
+        for (std::size_t i = 1; i < arcs.count; ++i) {
+          if (detail::arc_length(arcs.arcs[i]) > detail::arc_length(*longest)) longest = &arcs.arcs[i];
+        }
+        swivel = detail::direction_of(detail::angle_of(longest->start) + 0.5 * detail::arc_length(*longest));
       }
-      swivel = detail::direction_of(detail::angle_of(longest->start) + 0.5 * detail::arc_length(*longest));
     }
+    root_matrix = setup.root_family.at(swivel);
   }
+  if (options.report_feasible_arcs) solution.swivel_constraints = constraints;
 
-  rotations.root = glm::normalize(glm::quat_cast(setup.root_family.at(swivel)));
+  rotations.root = glm::quat_cast(root_matrix);  // unit to rounding: an orthonormal matrix
   rotations.middle = setup.middle_rotation;
-  rotations.end = goal.kind == GoalKind::position ? end_input
-                                                  : glm::normalize(glm::conjugate(rotations.root * rotations.middle) * end_goal);
+  rotations.end = goal.kind == GoalKind::position ? end_input : glm::conjugate(rotations.root * rotations.middle) * end_goal;
   if (enforce) {  // where no feasible swivel or hinge angle exists, each joint is clamped into its limits
     if (goal.kind == GoalKind::position || !swivel_feasible) {
       rotations.end = clamp_to_limits(skeleton.limits()[end_], rotations.end);
@@ -498,17 +540,18 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
                      solution.orientation_residual <= options.tolerance &&
                      (!enforce || (swivel_feasible && hinge.within_limits && solution.limits_met));
   solution.swivel = swivel_as_wanted ? wrapped_angle(options.swivel.angle) : detail::angle_of(swivel);
-  solution.hinge_angle = detail::angle_of(hinge_angle);
+  solution.hinge_angle = hinge_radians;
   return solution;
 }
 
-SwivelArcs LimbSolution::feasible_arcs() const {
+std::optional<SwivelArcs> LimbSolution::feasible_arcs() const {
+  if (!swivel_constraints) return std::nullopt;
   SwivelArcs result;
-  if (swivel_constraints.empty()) {
+  if (swivel_constraints->empty()) {
     result.arcs[result.count++] = {-pi, pi};
     return result;
   }
-  const detail::ArcSet arcs = detail::feasible_arcs(swivel_constraints);
+  const detail::ArcSet arcs = detail::feasible_arcs(*swivel_constraints);
   for (std::size_t i = 0; i < arcs.count; ++i) {
     const double start = arcs.arcs[i].full ? -pi : detail::angle_of(arcs.arcs[i].start);
     result.arcs[result.count++] = {start, start + detail::arc_length(arcs.arcs[i])};

@@ -226,9 +226,11 @@ TEST_CASE("automatic swivel is the middle of the largest feasible arc", "[limb]"
   LimbGoal goal;
   goal.position = skeleton.rest_centres()[arm.root_joint()] + glm::dvec3(0.2, -1.2, 1.6);
   Pose pose(skeleton);
-  const LimbSolution solution = arm.solve(goal, LimbOptions{}, pose);
+  LimbOptions options;
+  options.report_feasible_arcs = true;
+  const LimbSolution solution = arm.solve(goal, options, pose);
   REQUIRE(solution.reached);
-  const SwivelArcs arcs = solution.feasible_arcs();
+  const SwivelArcs arcs = solution.feasible_arcs().value();
   REQUIRE(arcs.count >= 1);
   SwivelArc largest = arcs.arcs[0];
   for (std::size_t i = 1; i < arcs.count; ++i) {
@@ -251,8 +253,10 @@ TEST_CASE("feasible swivel arcs are exactly where the limits hold", "[limb]") {
     goal.kind = GoalKind::position;
     goal.position = world_of(skeleton, target).positions[arm.end_joint()];
     Pose probe = target;
-    const LimbSolution solution = arm.solve(goal, LimbOptions{}, probe);
-    const SwivelArcs arcs = solution.feasible_arcs();
+    LimbOptions reporting;
+    reporting.report_feasible_arcs = true;
+    const LimbSolution solution = arm.solve(goal, reporting, probe);
+    const SwivelArcs arcs = solution.feasible_arcs().value();
     REQUIRE(arcs.count > 0);
     for (int i = 0; i < 720; ++i) {
       const double swivel = -pi + (i + 0.5) * (2 * pi / 720);
@@ -274,6 +278,11 @@ TEST_CASE("feasible swivel arcs are exactly where the limits hold", "[limb]") {
       Pose pose = target;
       arm.solve(goal, options, pose);
       CHECK(limb_within_limits(arm, pose) == inside);
+      // With limits enforced, a wanted swivel is kept exactly where it is inside an arc.
+      options.enforce_limits = true;
+      Pose enforced = target;
+      const double kept = arm.solve(goal, options, enforced).swivel;
+      CHECK((std::abs(std::remainder(kept - swivel, 2 * pi)) < 1e-12) == inside);
       ++checked;
     }
   }
@@ -325,10 +334,12 @@ TEST_CASE("a goal the limits cannot meet is not reached and the pose stays withi
   LimbGoal goal;
   goal.position = skeleton.rest_centres()[arm.root_joint()] + glm::dvec3(-2.0, 0.0, 0.0);
   Pose pose(skeleton);
-  const LimbSolution solution = arm.solve(goal, LimbOptions{}, pose);
+  LimbOptions options;
+  options.report_feasible_arcs = true;
+  const LimbSolution solution = arm.solve(goal, options, pose);
   CHECK(solution.status == LimbStatus::solved);
   CHECK_FALSE(solution.reached);
-  CHECK(solution.feasible_arcs().count == 0);
+  CHECK(solution.feasible_arcs().value().count == 0);
   CHECK(solution.limits_met);
   CHECK(limb_within_limits(arm, pose));
   CHECK(std::isfinite(solution.residual));
@@ -472,4 +483,18 @@ TEST_CASE("a batch solve equals one solve per goal, closest following the previo
     options.swivel.angle = one.swivel;
   }
   CHECK_FALSE(arm.solve_batch(goals, options, input, std::span(rotations).first(3), solutions));
+}
+
+TEST_CASE("feasible arcs are reported only when asked for", "[limb]") {
+  const LimbChain arm = chain_of(Limb::left_arm);
+  LimbGoal goal;
+  goal.position = arm.skeleton().rest_centres()[arm.root_joint()] + glm::dvec3(0.3, -1.5, 1.2);
+  Pose pose(arm.skeleton());
+  LimbOptions options;
+  options.swivel.mode = SwivelMode::closest;
+  CHECK_FALSE(arm.solve(goal, options, pose).feasible_arcs().has_value());
+  options.report_feasible_arcs = true;
+  const auto arcs = arm.solve(goal, options, pose).feasible_arcs();
+  REQUIRE(arcs.has_value());
+  CHECK(arcs->count >= 1);
 }

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -74,6 +75,9 @@ struct LimbOptions {
   double soften = 0.0;       // model units; > 0 eases the end toward full extension over this distance
   double weight = 1.0;       // in [0, 1]: 0 keeps the input pose, 1 the solution, between them a slerp
   double tolerance = 1e-9;   // fraction of the limb's reach within which a goal counts as reached
+  // Keep what LimbSolution::feasible_arcs needs. A solve that can take the wanted swivel then still
+  // builds the limit boundaries along the swivel, which it otherwise skips.
+  bool report_feasible_arcs = false;
 };
 
 // An arc of the swivel circle, counterclockwise from start to end, radians.
@@ -100,12 +104,11 @@ struct LimbSolution {
   double orientation_residual = 0.0;  // radians between the end frame and a pose or aim goal's
   double swivel = 0.0;       // the chosen psi, radians in (-pi, pi]
   double hinge_angle = 0.0;  // the middle joint's rotation about its hinge axis, radians
-  detail::ConstraintSet swivel_constraints;  // the enforced limits along psi for this goal
+  std::optional<detail::ConstraintSet> swivel_constraints;  // with report_feasible_arcs: the limits along psi
 
   // The psi arcs where all enforced limits hold, in closed form: none when the limits cannot be met,
-  // one of 2*pi when every psi is feasible. Worked out on demand: a solve needs them only when the
-  // wanted psi is infeasible or the mode is automatic.
-  SwivelArcs feasible_arcs() const;
+  // one of 2*pi when every psi is feasible; nothing unless the solve had report_feasible_arcs.
+  std::optional<SwivelArcs> feasible_arcs() const;
 };
 
 // The three joints' local rotations, as a batch solve returns them.
@@ -154,9 +157,11 @@ class LimbChain {
   ParentFrame parent_frame(GoalFrame frame, const Pose& pose) const;
   HingeChoices choose_hinge(double distance, bool enforce_limits) const;
   double softened(double distance, const LimbOptions& options) const;
-  void set_up_swivel(const detail::Direction& hinge_angle, const glm::dvec3& goal_axis, GoalKind kind,
-                     const glm::dmat3& end_goal, bool enforce_limits, SwivelSetup& setup,
-                     detail::ConstraintSet& constraints) const;
+  void set_up_frame(const detail::Direction& hinge_angle, const glm::dvec3& goal_axis, SwivelSetup& setup) const;
+  void add_swivel_limits(const glm::dvec3& goal_axis, GoalKind kind, const glm::dmat3& end_goal, SwivelSetup& setup,
+                         detail::ConstraintSet& constraints) const;
+  bool wanted_within_limits(const glm::dmat3& root, const glm::dquat& middle, GoalKind kind,
+                            const glm::dquat& end_goal) const;
   LimbSolution solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
                                LimbRotations& rotations) const;
 
@@ -175,6 +180,7 @@ class LimbChain {
   double distance_c_ = 0.0;
   double distance_amplitude_ = 0.0;  // sqrt(b^2 + c^2)
   detail::Direction longest_hinge_;  // the hinge angle of the longest reach, atan2(c, b)
+  double longest_hinge_angle_ = 0.0;
   double rest_side_ = 1.0;        // which of the two hinge solutions bends the way the rest pose does
   detail::LimitBounds root_bounds_;
   detail::LimitBounds end_bounds_;

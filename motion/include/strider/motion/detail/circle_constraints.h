@@ -58,6 +58,8 @@ struct LimitBounds {
 
   static LimitBounds of(const JointLimits& limits);
   bool any() const { return per_axis[0].limited || per_axis[1].limited || per_axis[2].limited; }
+  // Whether one rotation is within the bounds: the signs ConstraintSet::add builds, at that rotation.
+  bool hold_at(const glm::dmat3& rotation) const;
 };
 
 class ConstraintSet {
