@@ -47,13 +47,15 @@ double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
 }  // namespace
 
 Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGait& gait,
-                                      std::optional<Curve<2>> ground_path) {
+                                      std::optional<Curve<2>> ground_path, WalkEnds ends) {
   if (!skeleton) return std::string("no skeleton");
   const Skeleton& s = *skeleton;
   Walk walk;
   walk.skeleton_ = skeleton;
   walk.gait_ = gait;
   walk.ground_path_ = std::move(ground_path);
+  walk.ends_ = ends;
+  if (ends.stop_after && !std::isfinite(*ends.stop_after)) return std::string("the stop time is not finite");
   const auto root = s.find_joint("HumanoidRoot");
   if (!root || *root != 0) return std::string("the walk needs HumanoidRoot as the skeleton's root joint");
   walk.root_ = *root;
@@ -114,7 +116,7 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
     glm::dvec3 toe_off_ankle;
     glm::dquat toe_off_foot;
     walk.planted_foot(side, 0.0, walk.toe_off_rise_, toe_off_ankle, toe_off_foot);
-    walk.swing_span_[side] = 2.0 * gait.step_length - (toe_off_ankle.z - walk.plant_lead_);
+    walk.swing_[side].span = 2.0 * gait.step_length - (toe_off_ankle.z - walk.plant_lead_);
     walk.swing_start_rise_[side] = toe_off_ankle.y - walk.ankle_height_[side];
   }
 
@@ -132,7 +134,61 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
     if (auto error = walk.fit_pelvis_height(true)) return *error;
   }
   if (auto error = fit_swings()) return *error;
+  if (auto error = walk.plan_ends()) return *error;
   return walk;
+}
+
+// The first step from standing and the last step to standing. The first: the left foot stands where
+// the walk's first left plant is, the right swings from beside it to its first plant while the hips
+// speed up evenly from rest to the walking speed. The last: after the stopping heel strike that foot
+// stays flat, the other swings to beside it, and the hips slow down evenly to rest above the feet.
+std::optional<std::string> Walk::plan_ends() {
+  const ResolvedGait& gait = gait_;
+  standing_height_ = std::numeric_limits<double>::infinity();
+  for (int side : {left, right}) {
+    const double reach = leg_reach(thigh_[side], shank_[side], reaching_knee_flexion_);
+    const double sideways = hip_offset_[side].x - foot_side_[side];
+    standing_height_ = std::min(standing_height_, ankle_height_[side] + std::sqrt(reach * reach - sideways * sideways) -
+                                                      hip_offset_[side].y);
+  }
+  const double trailing = 0.5 * (gait.step_length - gait.velocity * gait.double_support_time);
+  if (ends_.from_standing) {
+    start_travel_ = trailing;  // where the left foot trails the hips at the right heel strike
+    start_duration_ = 2.0 * start_travel_ / gait.velocity;
+    distance_offset_ = gait.step_length - start_travel_;
+    // Late, as the hips gather speed: the foot keeps within the leg's reach.
+    if (auto error = build_swing_of(start_swing_, plant_lead_ + start_travel_, 0.0, 0.8 * swing_lift_[right],
+                                    start_duration_, 0.7)) {
+      return "first step: " + *error;
+    }
+  }
+  if (!ends_.stop_after) return std::nullopt;
+  // The first heel strike at or after the stop time, in steady time: left strikes at k * cycle, right
+  // at step + k * cycle.
+  const double asked = std::max(steady_time(*ends_.stop_after), ends_.from_standing ? gait.step_time : 0.0);
+  const double steps = std::ceil(asked / gait.step_time - 1e-12);
+  stop_strike_ = steps * gait.step_time;
+  stop_side_ = static_cast<int>(std::llround(steps)) % 2 == 0 ? left : right;
+  stop_begin_ = stop_strike_ - steady_time(0.0);
+  stop_duration_ = 2.0 * plant_lead_ / gait.velocity;
+  const int other = 1 - stop_side_;
+  // From the other foot's toe-off ankle, ahead of its plant, to beside the stopping foot, a step ahead.
+  const double span = swing_[other].span - gait.step_length;
+  if (auto error = build_swing_of(stop_swing_, span, swing_start_rise_[other], 0.8 * swing_lift_[other],
+                                  stop_duration_ - gait.double_support_time, 0.4)) {
+    return "last step: " + *error;
+  }
+  return std::nullopt;
+}
+
+std::optional<double> Walk::stop_time() const {
+  if (!ends_.stop_after) return std::nullopt;
+  return stop_begin_ + stop_duration_;
+}
+
+// Steady time runs as if the walk had always been under way, its left heel striking at 0.
+double Walk::steady_time(double time) const {
+  return ends_.from_standing ? time - start_duration_ + gait_.step_time : time;
 }
 
 // At each of many times in a cycle, the highest pelvis at which the leading stance knee has no less
@@ -184,25 +240,30 @@ std::optional<std::string> Walk::fit_pelvis_height(bool swing_legs_reach) {
   return std::nullopt;
 }
 
-// The swing path from the toe-off ankle to the next plant, rising to `lift` above the plant.
-std::optional<std::string> Walk::build_swing(int side, double lift) {
-  const double span = swing_span_[side];
-  const double rise = swing_start_rise_[side];
-  // Up from the toe-off height first, so that the toe clears the ground as the foot turns flat.
+// A swing path over `span` from `rise` above its landing height to the landing, rising to `lift`,
+// traversed with an ease-in, ease-out velocity over `duration`, fastest at that fraction of it.
+std::optional<std::string> Walk::build_swing_of(Swing& swing, double span, double rise, double lift, double duration,
+                                                double fastest_at) {
+  // Up from the starting height first, so that the toe clears the ground as the foot turns flat.
   const std::array<CurvePoint<2>, 5> knots = {CurvePoint<2>(0.0, rise), CurvePoint<2>(0.12 * span, rise + 0.6 * (lift - rise)),
                                               CurvePoint<2>(0.35 * span, lift), CurvePoint<2>(0.7 * span, 0.55 * lift),
                                               CurvePoint<2>(span, 0.0)};
   auto path = Curve<2>::cardinal(knots);
   if (!path) return "swing path: " + path.error();
   const double length = path.value().length();
-  const std::array<double, 3> times = {0.0, 0.5 * gait_.swing_time, gait_.swing_time};
-  const std::array<double, 3> speeds = {0.0, 2.0 * length / gait_.swing_time, 0.0};
+  const std::array<double, 3> times = {0.0, fastest_at * duration, duration};
+  const std::array<double, 3> speeds = {0.0, 2.0 * length / duration, 0.0};
   auto distance = DistanceCurve::from_velocity(times, speeds);
   if (!distance) return "swing distance: " + distance.error();
-  swing_path_[side] = std::move(path).value();
-  swing_distance_[side] = std::move(distance).value();
-  swing_lift_[side] = lift;
+  swing.path = std::move(path).value();
+  swing.distance = std::move(distance).value();
+  swing.span = span;
   return std::nullopt;
+}
+
+std::optional<std::string> Walk::build_swing(int side, double lift) {
+  swing_lift_[side] = lift;
+  return build_swing_of(swing_[side], swing_[side].span, swing_start_rise_[side], lift, gait_.swing_time, 0.5);
 }
 
 // The lift at which the swinging knee peaks at swing_knee_peak, by the secant method.
@@ -237,7 +298,8 @@ std::optional<std::string> Walk::fit_swing(int side) {
   return build_swing(side, high);
 }
 
-Walk::Ground Walk::ground_at(double distance) const {
+Walk::Ground Walk::ground_at(double steady_distance) const {
+  const double distance = steady_distance - distance_offset_;
   Ground ground;
   if (!ground_path_) {
     ground.point = {0.0, 0.0, distance};
@@ -278,7 +340,7 @@ glm::dquat Walk::pelvis_orientation(double heading, double time) const {
 // Where the hip is at `time` once the pelvis height is known.
 glm::dvec3 Walk::hip_position(int side, double time) const {
   const Ground ground = ground_at(gait_.velocity * time);
-  const double height = pelvis_height_->at(std::fmod(time, gait_.cycle_time)).x;
+  const double height = pelvis_height_at(time);
   return ground.point + ground.left * lateral_at(time) + up * height +
          pelvis_orientation(ground.heading, time) * hip_offset_[side];
 }
@@ -286,14 +348,21 @@ glm::dvec3 Walk::hip_position(int side, double time) const {
 // The hip midpoint's height at which the stance hip reaches its ankle with the knee so flexed.
 double Walk::stance_hip_height(int side, double time, double knee_flexion) const {
   const Ground ground = ground_at(gait_.velocity * time);
-  const glm::dvec3 hip =
-      ground.point + ground.left * lateral_at(time) + pelvis_orientation(ground.heading, time) * hip_offset_[side];
   glm::dvec3 ankle;
   glm::dquat foot;
   place_foot(side, time, ankle, foot);
+  return reaching_height(side, ground.point + ground.left * lateral_at(time),
+                         pelvis_orientation(ground.heading, time), ankle, knee_flexion);
+}
+
+// The hip midpoint's height at which hip `side` reaches `ankle` with the knee so flexed, for hips
+// at `hips` (height aside) turned by `pelvis`.
+double Walk::reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
+                             double knee_flexion) const {
+  const glm::dvec3 hip = hips + pelvis * hip_offset_[side];
   const double reach = leg_reach(thigh_[side], shank_[side], knee_flexion);
   const double horizontal = std::hypot(hip.x - ankle.x, hip.z - ankle.z);
-  return ankle.y + std::sqrt(std::max(0.0, reach * reach - horizontal * horizontal)) - hip.y;
+  return ankle.y + std::sqrt(std::max(0.0, reach * reach - horizontal * horizontal)) - (hip.y - hips.y);
 }
 
 // The foot's pitch about its toe, from heel-off to toe-off.
@@ -329,10 +398,14 @@ void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orie
   glm::dvec3 to;
   glm::dquat to_foot;
   planted_foot(side, strike + gait_.cycle_time, 0.0, to, to_foot);
-  const Curve<2>& path = *swing_path_[side];
-  const double travelled = swing_distance_[side]->distance(since_strike - gait_.stance_time);
-  const CurvePoint<2> along = path.at_length(std::min(travelled, path.length()));
-  const double fraction = along.x / swing_span_[side];
+  swing_foot(swing_[side], since_strike - gait_.stance_time, from, from_foot, to, to_foot, ankle, orientation);
+}
+
+void Walk::swing_foot(const Swing& swing, double since_lift, const glm::dvec3& from, const glm::dquat& from_foot,
+                      const glm::dvec3& to, const glm::dquat& to_foot, glm::dvec3& ankle, glm::dquat& orientation) const {
+  const double travelled = swing.distance->distance(since_lift);
+  const CurvePoint<2> along = swing.path->at_length(std::min(travelled, swing.path->length()));
+  const double fraction = along.x / swing.span;
   glm::dvec3 horizontal = (to - from) * fraction;
   horizontal.y = 0.0;
   ankle = from + horizontal;
@@ -340,18 +413,104 @@ void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orie
   orientation = glm::slerp(from_foot, to_foot, smoothstep(fraction / 0.4));  // flat again early in the swing
 }
 
+double Walk::pelvis_height_at(double time) const {
+  const double cycle = gait_.cycle_time;
+  return pelvis_height_->at(time - cycle * std::floor(time / cycle)).x;
+}
+
+Walk::Body Walk::steady_body(double time) const {
+  Body body;
+  body.ground = ground_at(gait_.velocity * time);
+  body.rotation = pelvic_rotation_at(time);
+  body.tilt = pelvic_tilt_at(time);
+  body.arm_swing = gait_.arm_swing * std::cos(2.0 * pi * time / gait_.cycle_time);
+  body.hips = body.ground.point + body.ground.left * lateral_at(time) + up * pelvis_height_at(time);
+  for (int side : {left, right}) place_foot(side, time, body.ankle[side], body.foot[side]);
+  return body;
+}
+
+// The first step: the hips speed up from rest, the determinants grow from nothing, the right foot
+// swings from standing to its first plant; the left foot is already where the walk has it.
+Walk::Body Walk::start_body(double time) const {
+  const double progress = std::clamp(time / start_duration_, 0.0, 1.0);
+  const double steady = steady_time(start_duration_ * progress);
+  const double weight = smoothstep(progress);
+  Body body = steady_body(steady);
+  body.ground = ground_at(distance_offset_ + start_travel_ * progress * progress);
+  body.rotation *= weight;
+  body.tilt *= weight;
+  body.arm_swing *= weight;
+  const glm::dvec3 hips = body.ground.point + body.ground.left * (weight * lateral_at(steady));
+  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
+  const double blended = standing_height_ + weight * (pelvis_height_at(steady) - standing_height_);
+  const double height = std::min(blended, reaching_height(left, hips, pelvis, body.ankle[left], reaching_knee_flexion_));
+  glm::dvec3 from;
+  glm::dquat from_foot;
+  const Ground standing = ground_at(distance_offset_);
+  from = standing.point + standing.left * foot_side_[right] + up * ankle_height_[right];
+  from_foot = about_y(standing.heading);
+  glm::dvec3 to;
+  glm::dquat to_foot;
+  planted_foot(right, gait_.step_time, 0.0, to, to_foot);
+  swing_foot(start_swing_, start_duration_ * progress, from, from_foot, to, to_foot, body.ankle[right], body.foot[right]);
+  body.hips = hips + up * std::min(height, reaching_height(right, hips, pelvis, body.ankle[right], reaching_knee_flexion_));
+  return body;
+}
+
+// The last step: the stopping foot stays flat, the other swings to beside it after its toe-off, the
+// hips slow to rest above the feet, the determinants fade away.
+Walk::Body Walk::stop_body(double since_stop) const {
+  const double elapsed = std::clamp(since_stop, 0.0, stop_duration_);
+  const double progress = elapsed / stop_duration_;
+  const double weight = smoothstep(progress);
+  const double steady = stop_strike_ + elapsed;
+  Body body = steady_body(steady);
+  const double travelled = gait_.velocity * (elapsed - 0.5 * elapsed * elapsed / stop_duration_);
+  body.ground = ground_at(gait_.velocity * stop_strike_ + travelled);
+  body.rotation *= 1.0 - weight;
+  body.tilt *= 1.0 - weight;
+  body.arm_swing *= 1.0 - weight;
+  const int stopping = stop_side_;
+  const int other = 1 - stopping;
+  planted_foot(stopping, stop_strike_, 0.0, body.ankle[stopping], body.foot[stopping]);
+  const glm::dvec3 hips = body.ground.point + body.ground.left * ((1.0 - weight) * lateral_at(steady));
+  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
+  double height = pelvis_height_at(steady) + weight * (standing_height_ - pelvis_height_at(steady));
+  height = std::min(height, reaching_height(stopping, hips, pelvis, body.ankle[stopping], reaching_knee_flexion_));
+  if (elapsed > gait_.double_support_time) {
+    glm::dvec3 from;
+    glm::dquat from_foot;
+    planted_foot(other, stop_strike_ - gait_.step_time, toe_off_rise_, from, from_foot);
+    glm::dvec3 to;
+    glm::dquat to_foot;
+    planted_foot(other, stop_strike_, 0.0, to, to_foot);  // beside the stopping foot
+    swing_foot(stop_swing_, elapsed - gait_.double_support_time, from, from_foot, to, to_foot, body.ankle[other],
+               body.foot[other]);
+  }
+  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], reaching_knee_flexion_));
+  body.hips = hips + up * height;
+  return body;
+}
+
 void Walk::sample(double time, Pose& pose) const {
+  if (ends_.from_standing && time < start_duration_) {
+    pose_body(start_body(time), pose);
+  } else if (ends_.stop_after && time >= stop_begin_) {
+    pose_body(stop_body(time - stop_begin_), pose);
+  } else {
+    pose_body(steady_body(steady_time(time)), pose);
+  }
+}
+
+void Walk::pose_body(const Body& body, Pose& pose) const {
   std::fill(pose.local_rotations.begin(), pose.local_rotations.end(), glm::dquat(1.0, 0.0, 0.0, 0.0));
   const Skeleton& skeleton = *skeleton_;
-  const double cycle_time = std::fmod(time, gait_.cycle_time);
-  const Ground ground = ground_at(gait_.velocity * time);
-  const glm::dquat pelvis = pelvis_orientation(ground.heading, time);
-  const glm::dvec3 hips = ground.point + ground.left * lateral_at(time) + up * pelvis_height_->at(cycle_time).x;
-  pose.root_translation = hips + pelvis * hips_to_root_ - skeleton.rest_centres()[root_];
+  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
+  pose.root_translation = body.hips + pelvis * hips_to_root_ - skeleton.rest_centres()[root_];
   pose.local_rotations[root_] = pelvis;
 
   // The spine turns back what the pelvis turns, so the chest faces the way of travel.
-  const glm::dquat counter = about_y(-0.5 * pelvic_rotation_at(time)) * about_z(-0.5 * pelvic_tilt_at(time));
+  const glm::dquat counter = about_y(-0.5 * body.rotation) * about_z(-0.5 * body.tilt);
   for (int vertebra : spine_) {
     if (vertebra >= 0) pose.local_rotations[vertebra] = counter;
   }
@@ -359,18 +518,18 @@ void Walk::sample(double time, Pose& pose) const {
   for (int side : {left, right}) {
     LimbGoal goal;
     goal.kind = GoalKind::pose;
-    place_foot(side, time, goal.position, goal.orientation);
+    goal.position = body.ankle[side];
+    goal.orientation = body.foot[side];
     LimbOptions options;
     options.swivel.mode = SwivelMode::pole;  // the knee points the way of travel
-    options.swivel.pole = goal.position + ground.forward * (10.0 * skeleton.body_height()) + up * skeleton.body_height();
+    options.swivel.pole = goal.position + body.ground.forward * (10.0 * skeleton.body_height()) + up * skeleton.body_height();
     legs_[side]->solve(goal, options, pose);
   }
 
   // Each arm swings with the opposite leg: the left arm is back as the left heel strikes.
-  const double swing = gait_.arm_swing * std::cos(2.0 * pi * cycle_time / gait_.cycle_time);
   for (int side : {left, right}) {
     if (shoulder_[side] < 0) continue;
-    pose.local_rotations[shoulder_[side]] = about_x(side == left ? swing : -swing) * arm_hang_[side];
+    pose.local_rotations[shoulder_[side]] = about_x(side == left ? body.arm_swing : -body.arm_swing) * arm_hang_[side];
     pose.local_rotations[elbow_[side]] = elbow_bend_[side];
   }
 }

@@ -22,8 +22,9 @@ ResolvedGait gait_for(const Skeleton& skeleton, GaitParameters parameters = {}) 
   return gait.value();
 }
 
-Walk walk_of(SharedSkeleton skeleton, const ResolvedGait& gait, std::optional<Curve<2>> path = std::nullopt) {
-  auto walk = Walk::build(std::move(skeleton), gait, std::move(path));
+Walk walk_of(SharedSkeleton skeleton, const ResolvedGait& gait, std::optional<Curve<2>> path = std::nullopt,
+             WalkEnds ends = {}) {
+  auto walk = Walk::build(std::move(skeleton), gait, std::move(path), ends);
   REQUIRE(walk.ok());
   return std::move(walk).value();
 }
@@ -273,4 +274,78 @@ TEST_CASE("a walk needs legs", "[walk]") {
   auto walk = Walk::build(std::make_shared<const Skeleton>(std::move(skeleton).value()), gait_for(*little_humanoid()));
   REQUIRE_FALSE(walk.ok());
   CHECK(walk.error() == "the walk needs legs: no joint \"l_hip\" in humanoid \"\"");
+}
+
+TEST_CASE("a walk from standing to standing starts and stops still, without jumps or slides", "[walk]") {
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    WalkEnds ends;
+    ends.from_standing = true;
+    ends.stop_after = 2.0;
+    const Walk walk = walk_of(skeleton, gait, std::nullopt, ends);
+    REQUIRE(walk.stop_time().has_value());
+    const double stop = *walk.stop_time();
+    CHECK(stop > 2.0);
+    CHECK(stop < 2.0 + 2.0 * gait.cycle_time);
+    const Recording recording = record(walk, -0.2, stop + 0.3);
+    INFO(skeleton->name());
+
+    // Standing before the start and after the stop: nothing moves.
+    const auto at = [&](double time) -> const WorldPose& {
+      return recording.worlds[static_cast<std::size_t>(std::lround((time + 0.2) * frame_rate))];
+    };
+    for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
+      CHECK(glm::length(at(-0.1).positions[j] - at(0.0).positions[j]) < 1e-12);
+      CHECK(glm::length(at(stop + 0.01).positions[j] - at(stop + 0.25).positions[j]) < 1e-12);
+    }
+    // The feet stand side by side at both ends.
+    for (double time : {0.0, stop + 0.1}) {
+      const glm::dvec3 left_foot = at(time).positions[joint(*skeleton, "l_ankle")];
+      const glm::dvec3 right_foot = at(time).positions[joint(*skeleton, "r_ankle")];
+      CHECK(std::abs(left_foot.z - right_foot.z) < 1e-9);
+    }
+    // It got somewhere, and the hips come to rest above the feet.
+    const glm::dvec3 hips = at(stop + 0.1).positions[joint(*skeleton, "sacroiliac")];
+    CHECK(hips.z > 2.0 * gait.step_length);
+    CHECK(std::abs(hips.z - at(stop + 0.1).positions[joint(*skeleton, "l_ankle")].z) < 0.05 * skeleton->body_height());
+
+    double fastest = 0.0;
+    for (std::size_t i = 1; i < recording.poses.size(); ++i) {
+      CHECK_FALSE(first_limit_violation(*skeleton, recording.poses[i], 1e-9).has_value());
+      for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
+        const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(recording.poses[i - 1].local_rotations[j],
+                                                                            recording.poses[i].local_rotations[j]))));
+        fastest = std::max(fastest, turn * frame_rate);
+      }
+    }
+    CHECK(fastest < 25.0);
+    for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
+      CHECK(slide(recording, *skeleton, joint(*skeleton, toe)) < 0.0005 * skeleton->body_height());
+    }
+    double lowest = 0.0;
+    for (const WorldPose& world : recording.worlds) {
+      for (const char* name : {"l_midtarsal", "r_midtarsal"}) lowest = std::min(lowest, world.positions[joint(*skeleton, name)].y);
+    }
+    CHECK(lowest > -1e-9 * skeleton->body_height());
+  }
+}
+
+TEST_CASE("the hips start from rest and come to rest", "[walk]") {
+  const SharedSkeleton little = little_humanoid();
+  const ResolvedGait gait = gait_for(*little);
+  WalkEnds ends;
+  ends.from_standing = true;
+  ends.stop_after = 1.5;
+  const Walk walk = walk_of(little, gait, std::nullopt, ends);
+  const auto root_at = [&](double time) {
+    Pose pose(*little);
+    walk.sample(time, pose);
+    return pose.root_translation;
+  };
+  const double step = 1e-4;
+  CHECK(glm::length(root_at(step) - root_at(0.0)) / step < 0.01 * gait.velocity);
+  const double stop = *walk.stop_time();
+  CHECK(glm::length(root_at(stop) - root_at(stop - step)) / step < 0.01 * gait.velocity);
+  const double steady = 0.5 * (walk.start_duration() + 1.5);
+  CHECK((root_at(steady + step) - root_at(steady)).z / step == Approx(gait.velocity).epsilon(0.2));
 }

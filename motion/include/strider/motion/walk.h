@@ -36,17 +36,28 @@ struct StanceKnee {
   double mid_stance = 0.0;
 };
 
+// How a walk begins and ends.
+struct WalkEnds {
+  bool from_standing = false;        // stand until time 0, then start with the right foot
+  std::optional<double> stop_after;  // s: stop with the first heel strike at or after this time, then stand
+};
+
 class Walk {
  public:
   // `ground_path` is a curve in the ground plane, its points (x, z) in the humanoid frame; the walk
   // follows it from its start, and straight on along its end tangent past its end. The humanoid
   // needs H-Anim legs (l/r hip, knee, ankle) and a HumanoidRoot; arms and spine are used if present.
   static Result<Walk, std::string> build(SharedSkeleton skeleton, const ResolvedGait& gait,
-                                         std::optional<Curve<2>> ground_path = std::nullopt);
+                                         std::optional<Curve<2>> ground_path = std::nullopt, WalkEnds ends = {});
 
-  // Writes the pose at `time` (s, >= 0) into `pose`, which must be sized for the skeleton. Allocates
-  // nothing.
+  // Writes the pose at `time` (s) into `pose`, which must be sized for the skeleton. Allocates
+  // nothing. Without WalkEnds::from_standing the walk is under way at time 0 (the left heel strikes);
+  // with it the humanoid stands until 0 and has its first heel strike at start_duration().
   void sample(double time, Pose& pose) const;
+
+  double start_duration() const { return start_duration_; }  // s; 0 unless from standing
+  // When the humanoid stands still again, s; nothing for a walk that does not stop.
+  std::optional<double> stop_time() const;
 
   const ResolvedGait& gait() const { return gait_; }
   const Skeleton& skeleton() const { return *skeleton_; }
@@ -63,7 +74,35 @@ class Walk {
     double heading = 0.0;     // radians about +Y from +Z
   };
 
+  // Where the body is at one time: the hips, the pelvis's turns, the arm swing and both feet.
+  struct Body {
+    Ground ground;          // under the hips
+    glm::dvec3 hips{0.0};   // the hip midpoint
+    double rotation = 0.0;  // pelvic rotation and tilt, radians
+    double tilt = 0.0;
+    double arm_swing = 0.0;
+    glm::dvec3 ankle[2]{};
+    glm::dquat foot[2]{};
+  };
+  // A swing of one foot: its path, the distance along it over time, and its ends.
+  struct Swing {
+    std::optional<Curve<2>> path;  // (forward from the start, rise above the landing), model units
+    std::optional<DistanceCurve> distance;
+    double span = 0.0;             // the path's forward extent
+  };
+
   Walk() = default;
+  std::optional<std::string> plan_ends();
+  static std::optional<std::string> build_swing_of(Swing& swing, double span, double rise, double lift, double duration,
+                                                   double fastest_at);
+  double steady_time(double time) const;
+  Body steady_body(double time) const;
+  Body start_body(double time) const;
+  Body stop_body(double since_stop) const;
+  void pose_body(const Body& body, Pose& pose) const;
+  void swing_foot(const Swing& swing, double since_lift, const glm::dvec3& from, const glm::dquat& from_foot,
+                  const glm::dvec3& to, const glm::dquat& to_foot, glm::dvec3& ankle, glm::dquat& orientation) const;
+  double pelvis_height_at(double time) const;
   std::optional<std::string> fit_pelvis_height(bool swing_legs_reach);
   std::optional<std::string> build_swing(int side, double lift);
   std::optional<std::string> fit_swing(int side);
@@ -74,6 +113,8 @@ class Walk {
   glm::dquat pelvis_orientation(double heading, double time) const;
   glm::dvec3 hip_position(int side, double time) const;
   double stance_hip_height(int side, double time, double knee_flexion) const;
+  double reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
+                         double knee_flexion) const;
   double heel_rise(double since_strike) const;
   void planted_foot(int side, double strike_time, double rise, glm::dvec3& ankle, glm::dquat& orientation) const;
   void place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const;
@@ -81,10 +122,18 @@ class Walk {
   SharedSkeleton skeleton_;
   ResolvedGait gait_;
   std::optional<Curve<2>> ground_path_;
-  // Per side: the ankle's swing path as (forward from the toe-off ankle, rise above the plant), model
-  // units, and the distance along it over the swing phase.
-  std::optional<Curve<2>> swing_path_[2];
-  std::optional<DistanceCurve> swing_distance_[2];
+  Swing swing_[2];           // per side, from the toe-off ankle to the next plant
+  WalkEnds ends_;
+  double start_duration_ = 0.0;
+  double start_travel_ = 0.0;   // how far the hips go during the first step
+  double distance_offset_ = 0.0;  // steady distance minus distance along the ground path
+  double standing_height_ = 0.0;  // of the hip midpoint when standing
+  Swing start_swing_;           // the right foot's first step, from standing
+  int stop_side_ = 0;           // the foot whose heel strike begins the stop
+  double stop_strike_ = 0.0;    // its steady time
+  double stop_begin_ = 0.0;     // the same, as a time of the walk
+  double stop_duration_ = 0.0;
+  Swing stop_swing_;            // the other foot, to beside it
   std::optional<TimedCurve<1>> pelvis_height_;   // hip midpoint height over one cycle
   std::optional<LimbChain> legs_[2];
   StanceKnee stance_knee_;
@@ -92,7 +141,6 @@ class Walk {
   double plant_lead_ = 0.0;  // how far ahead of the hips a heel strikes, model units
   double heel_off_ = 0.0;    // time after heel strike when the heel starts to rise, s
   double toe_off_rise_ = 0.0;  // the foot's pitch about its toe at toe-off, radians
-  double swing_span_[2]{};   // horizontal distance from the toe-off ankle to the next plant
   double reaching_knee_flexion_ = 0.0;  // the least knee flexion a leg keeps: a margin of reach
   double swing_start_rise_[2]{};  // the toe-off ankle's height above the plant
   int toe_[2]{-1, -1};
