@@ -1,7 +1,9 @@
 #include "strider/motion/walk.h"
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -348,4 +350,62 @@ TEST_CASE("the hips start from rest and come to rest", "[walk]") {
   CHECK(glm::length(root_at(stop) - root_at(stop - step)) / step < 0.01 * gait.velocity);
   const double steady = 0.5 * (walk.start_duration() + 1.5);
   CHECK((root_at(steady + step) - root_at(steady)).z / step == Approx(gait.velocity).epsilon(0.2));
+}
+
+namespace {
+
+// The knee flexion of the normative gait table (OpenSim's normal_gait, degrees over one cycle from
+// the right heel strike): (fraction of the cycle, flexion in degrees).
+std::vector<std::pair<double, double>> normative_knee() {
+  std::ifstream file(STRIDER_TEST_DATA_DIR "/normal_gait.mot");
+  REQUIRE(file.good());
+  std::string line;
+  while (std::getline(file, line) && line.rfind("endheader", 0) != 0) {}
+  std::getline(file, line);  // column names: time, ..., knee_angle_r is the eighth
+  std::vector<std::pair<double, double>> knee;
+  while (std::getline(file, line)) {
+    std::istringstream fields(line);
+    std::vector<double> values;
+    for (double value = 0.0; fields >> value;) values.push_back(value);
+    if (values.size() >= 8) knee.emplace_back(values[0], -values[7]);  // OpenSim counts flexion negative
+  }
+  return knee;
+}
+
+}  // namespace
+
+TEST_CASE("the knee's swing and loading-response peaks follow the normative gait table", "[walk]") {
+  const auto table = normative_knee();
+  REQUIRE(table.size() == 51);
+  const auto peak_of = [](const auto& curve, double from, double to) {
+    std::pair<double, double> peak{0.0, -1e9};
+    for (const auto& [phase, flexion] : curve) {
+      if (phase >= from && phase <= to && flexion > peak.second) peak = {phase, flexion};
+    }
+    return peak;
+  };
+  const auto normal_swing = peak_of(table, 0.0, 1.0);
+  const auto normal_loading = peak_of(table, 0.0, 0.2);
+  CHECK(normal_swing.second == Approx(58.25));
+  CHECK(normal_loading.second == Approx(17.04));
+
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const Walk walk = walk_of(skeleton, gait);
+    std::vector<std::pair<double, double>> ours;  // from the left heel strike, as the table's from the right
+    Pose pose(*skeleton);
+    WorldPose world(*skeleton);
+    for (int i = 0; i <= 200; ++i) {
+      walk.sample(gait.cycle_time * i / 200.0, pose);
+      forward_kinematics(*skeleton, pose, world);
+      ours.emplace_back(i / 200.0, knee_flexion(*skeleton, world, "l_") / degree);
+    }
+    const auto swing = peak_of(ours, 0.0, 1.0);
+    const auto loading = peak_of(ours, 0.0, 0.2);
+    INFO(skeleton->name());
+    CHECK(std::abs(swing.second - normal_swing.second) < 8.0);
+    CHECK(std::abs(swing.first - normal_swing.first) < 0.1);
+    // The Little's knees cannot straighten past their rest bend of 18 degrees: more room here.
+    CHECK(std::abs(loading.second - normal_loading.second) < 10.0);
+  }
 }
