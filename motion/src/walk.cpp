@@ -47,15 +47,42 @@ double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
 }  // namespace
 
 Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGait& gait,
-                                      std::optional<Curve<2>> ground_path, WalkEnds ends) {
+                                      std::optional<Curve<2>> ground_path, WalkEnds ends,
+                                      std::span<const GaitChange> changes) {
+  if (ends.stop_after && !std::isfinite(*ends.stop_after)) return std::string("the stop time is not finite");
+  auto first = build_steady(skeleton, gait, ground_path);
+  if (!first) return first.error();
+  Walk walk = std::move(first).value();
+  walk.ends_.from_standing = ends.from_standing;
+  if (ends.from_standing) walk.plan_start();
+  double after = ends.from_standing ? walk.start_duration_ : 0.0;  // changes take effect from here on
+  Walk* current = &walk;
+  for (const GaitChange& change : changes) {
+    if (!std::isfinite(change.time) || change.time < after) {
+      return std::string("gait changes must come in order, each after the walk's start and the change before");
+    }
+    auto next = build_steady(skeleton, change.gait, ground_path);
+    if (!next) return "gait change at " + std::to_string(change.time) + " s: " + next.error();
+    if (auto error = current->hand_over(change.time, std::move(next).value())) return *error;
+    current = &current->following_.front();
+    after = current->steady_begin_ - current->steady_shift_;
+  }
+  if (ends.stop_after) {
+    current->ends_.stop_after = std::max(*ends.stop_after, after);
+    if (auto error = current->plan_stop()) return *error;
+  }
+  return walk;
+}
+
+// One gait's walk, under way at time 0 with its left heel striking.
+Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
+                                             const std::optional<Curve<2>>& ground_path) {
   if (!skeleton) return std::string("no skeleton");
   const Skeleton& s = *skeleton;
   Walk walk;
   walk.skeleton_ = skeleton;
   walk.gait_ = gait;
-  walk.ground_path_ = std::move(ground_path);
-  walk.ends_ = ends;
-  if (ends.stop_after && !std::isfinite(*ends.stop_after)) return std::string("the stop time is not finite");
+  walk.ground_path_ = ground_path;
   const auto root = s.find_joint("HumanoidRoot");
   if (!root || *root != 0) return std::string("the walk needs HumanoidRoot as the skeleton's root joint");
   walk.root_ = *root;
@@ -134,42 +161,41 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
     if (auto error = walk.fit_pelvis_height(true)) return *error;
   }
   if (auto error = fit_swings()) return *error;
-  if (auto error = walk.plan_ends()) return *error;
+  walk.standing_height_ = std::numeric_limits<double>::infinity();
+  for (int side : {left, right}) {
+    const double reach = leg_reach(walk.thigh_[side], walk.shank_[side], walk.reaching_knee_flexion_);
+    const double sideways = walk.hip_offset_[side].x - walk.foot_side_[side];
+    walk.standing_height_ = std::min(walk.standing_height_, walk.ankle_height_[side] +
+                                                                std::sqrt(reach * reach - sideways * sideways) -
+                                                                walk.hip_offset_[side].y);
+  }
   return walk;
 }
 
-// The first step from standing and the last step to standing. The first: the left foot stands where
-// the walk's first left plant is, the right swings from beside it to its first plant while the hips
-// speed up evenly from rest to the walking speed. The last: after the stopping heel strike that foot
-// stays flat, the other swings to beside it, and the hips slow down evenly to rest above the feet.
-std::optional<std::string> Walk::plan_ends() {
+// The first step from standing: the left foot stands where the walk's first left plant is, the right
+// swings from beside it to its first plant while the hips speed up evenly from rest to the walking
+// speed.
+void Walk::plan_start() {
   const ResolvedGait& gait = gait_;
-  standing_height_ = std::numeric_limits<double>::infinity();
-  for (int side : {left, right}) {
-    const double reach = leg_reach(thigh_[side], shank_[side], reaching_knee_flexion_);
-    const double sideways = hip_offset_[side].x - foot_side_[side];
-    standing_height_ = std::min(standing_height_, ankle_height_[side] + std::sqrt(reach * reach - sideways * sideways) -
-                                                      hip_offset_[side].y);
-  }
-  const double trailing = 0.5 * (gait.step_length - gait.velocity * gait.double_support_time);
-  if (ends_.from_standing) {
-    start_travel_ = trailing;  // where the left foot trails the hips at the right heel strike
-    start_duration_ = 2.0 * start_travel_ / gait.velocity;
-    distance_offset_ = gait.step_length - start_travel_;
-    // Late, as the hips gather speed: the foot keeps within the leg's reach.
-    if (auto error = build_swing_of(start_swing_, plant_lead_ + start_travel_, 0.0, 0.8 * swing_lift_[right],
-                                    start_duration_, 0.7)) {
-      return "first step: " + *error;
-    }
-  }
-  if (!ends_.stop_after) return std::nullopt;
-  // The first heel strike at or after the stop time, in steady time: left strikes at k * cycle, right
-  // at step + k * cycle.
-  const double asked = std::max(steady_time(*ends_.stop_after), ends_.from_standing ? gait.step_time : 0.0);
+  start_travel_ = 0.5 * (gait.step_length - gait.velocity * gait.double_support_time);  // the left foot trails so far
+  start_duration_ = 2.0 * start_travel_ / gait.velocity;
+  steady_shift_ = gait.step_time - start_duration_;
+  steady_begin_ = gait.step_time;
+  distance_offset_ = gait.step_length - start_travel_;
+  // Late, as the hips gather speed: the foot keeps within the leg's reach.
+  build_swing_of(start_swing_, plant_lead_ + start_travel_, 0.0, 0.8 * swing_lift_[right], start_duration_, 0.7);
+}
+
+// The last step to standing: after the first heel strike at or after the stop time that foot stays
+// flat, the other swings to beside it, and the hips slow down evenly to rest above the feet.
+std::optional<std::string> Walk::plan_stop() {
+  const ResolvedGait& gait = gait_;
+  // In steady time the left heel strikes at k * cycle, the right at step + k * cycle.
+  const double asked = std::max(steady_time(*ends_.stop_after), steady_begin_);
   const double steps = std::ceil(asked / gait.step_time - 1e-12);
   stop_strike_ = steps * gait.step_time;
   stop_side_ = static_cast<int>(std::llround(steps)) % 2 == 0 ? left : right;
-  stop_begin_ = stop_strike_ - steady_time(0.0);
+  stop_begin_ = stop_strike_ - steady_shift_;
   stop_duration_ = 2.0 * plant_lead_ / gait.velocity;
   const int other = 1 - stop_side_;
   // From the other foot's toe-off ankle, ahead of its plant, to beside the stopping foot, a step ahead.
@@ -181,15 +207,103 @@ std::optional<std::string> Walk::plan_ends() {
   return std::nullopt;
 }
 
+// Hands the walk over to `next` at this gait's first heel strike at or after `time`. Over the step
+// that follows both gaits run side by side, in step, weighted from this one to the next: the foot
+// that struck stays planted, the other swings from its plant in this gait to its plant in the next.
+std::optional<std::string> Walk::hand_over(double time, Walk next) {
+  const double asked = std::max(steady_time(time), steady_begin_);
+  const double steps = std::ceil(asked / gait_.step_time - 1e-12);
+  hand_over_strike_ = steps * gait_.step_time;
+  hand_over_side_ = static_cast<int>(std::llround(steps)) % 2 == 0 ? left : right;
+  hand_over_begin_ = hand_over_strike_ - steady_shift_;
+  hand_over_duration_ = 0.5 * (gait_.step_time + next.gait_.step_time);
+  // The next gait joins at its own strike of the same foot, a cycle in so that times stay positive;
+  // the striking foot's plant, as a distance along the path, is the same in both.
+  hand_over_next_strike_ = (hand_over_side_ == left ? 0.0 : next.gait_.step_time) + next.gait_.cycle_time;
+  next.steady_begin_ = hand_over_next_strike_ + next.gait_.step_time;
+  next.steady_shift_ = next.steady_begin_ - (hand_over_begin_ + hand_over_duration_);
+  const double plant = gait_.velocity * hand_over_strike_ + plant_lead_ - distance_offset_;
+  next.distance_offset_ = next.gait_.velocity * hand_over_next_strike_ + next.plant_lead_ - plant;
+
+  const int other = 1 - hand_over_side_;
+  glm::dvec3 from;
+  glm::dvec3 to;
+  glm::dquat foot;
+  planted_foot(other, hand_over_strike_ - gait_.step_time, toe_off_rise_, from, foot);
+  next.planted_foot(other, next.steady_begin_, 0.0, to, foot);
+  hand_over_toe_off_ = gait_.double_support_time / gait_.step_time;
+  const double span = std::hypot(to.x - from.x, to.z - from.z);
+  if (auto error = build_swing_of(hand_over_swing_, span, swing_start_rise_[other],
+                                  0.5 * (swing_lift_[other] + next.swing_lift_[other]),
+                                  hand_over_duration_ * (1.0 - hand_over_toe_off_), 0.5)) {
+    return "gait change: " + *error;
+  }
+  following_.clear();
+  following_.push_back(std::move(next));
+  return std::nullopt;
+}
+
+// The step of a gait change, `since` seconds into it.
+Walk::Body Walk::hand_over_body(double since) const {
+  const Walk& next = following_.front();
+  const double span = hand_over_duration_;
+  const double u = std::clamp(since / span, 0.0, 1.0);
+  // Hermite weights on [0, 1]: the step's progress leaves at this gait's pace and arrives at the next's.
+  const double h01 = u * u * (3.0 - 2.0 * u);
+  const double h10 = u * (1.0 - u) * (1.0 - u);
+  const double h11 = u * u * (u - 1.0);
+  const double progress = h10 * span / gait_.step_time + h01 + h11 * span / next.gait_.step_time;
+  const double this_time = hand_over_strike_ + progress * gait_.step_time;
+  const double next_time = hand_over_next_strike_ + progress * next.gait_.step_time;
+  const double weight = smoothstep(progress);
+  const auto blend = [weight](double from, double to) { return from + weight * (to - from); };
+
+  Body body;
+  const double hips_from = gait_.velocity * hand_over_strike_ - distance_offset_;
+  const double hips_to = next.gait_.velocity * next.steady_begin_ - next.distance_offset_;
+  const double hips_along = (1.0 - h01) * hips_from + h10 * span * gait_.velocity + h01 * hips_to +
+                            h11 * span * next.gait_.velocity;
+  body.ground = ground_at(hips_along + distance_offset_);
+  body.rotation = blend(pelvic_rotation_at(this_time), next.pelvic_rotation_at(next_time));
+  body.tilt = blend(pelvic_tilt_at(this_time), next.pelvic_tilt_at(next_time));
+  body.arm_swing = blend(gait_.arm_swing * std::cos(2.0 * pi * this_time / gait_.cycle_time),
+                         next.gait_.arm_swing * std::cos(2.0 * pi * next_time / next.gait_.cycle_time));
+  const glm::dvec3 hips = body.ground.point + body.ground.left * blend(lateral_at(this_time), next.lateral_at(next_time));
+  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
+
+  const int striking = hand_over_side_;
+  const int other = 1 - striking;
+  const double rise = blend(heel_rise(progress * gait_.step_time), next.heel_rise(progress * next.gait_.step_time));
+  planted_foot(striking, hand_over_strike_, rise, body.ankle[striking], body.foot[striking]);
+  if (progress < hand_over_toe_off_) {
+    place_foot(other, this_time, body.ankle[other], body.foot[other]);
+  } else {
+    glm::dvec3 from;
+    glm::dquat from_foot;
+    planted_foot(other, hand_over_strike_ - gait_.step_time, toe_off_rise_, from, from_foot);
+    glm::dvec3 to;
+    glm::dquat to_foot;
+    next.planted_foot(other, next.steady_begin_, 0.0, to, to_foot);
+    const double swing_time = hand_over_duration_ * (1.0 - hand_over_toe_off_);
+    swing_foot(hand_over_swing_, (progress - hand_over_toe_off_) / (1.0 - hand_over_toe_off_) * swing_time, from,
+               from_foot, to, to_foot, body.ankle[other], body.foot[other]);
+  }
+  double height = blend(pelvis_height_at(this_time), next.pelvis_height_at(next_time));
+  for (int side : {left, right}) {
+    height = std::min(height, reaching_height(side, hips, pelvis, body.ankle[side], reaching_knee_flexion_));
+  }
+  body.hips = hips + up * height;
+  return body;
+}
+
 std::optional<double> Walk::stop_time() const {
+  if (!following_.empty()) return following_.front().stop_time();
   if (!ends_.stop_after) return std::nullopt;
   return stop_begin_ + stop_duration_;
 }
 
-// Steady time runs as if the walk had always been under way, its left heel striking at 0.
-double Walk::steady_time(double time) const {
-  return ends_.from_standing ? time - start_duration_ + gait_.step_time : time;
-}
+// Steady time runs as if this gait's walk had always been under way, its left heel striking at 0.
+double Walk::steady_time(double time) const { return time + steady_shift_; }
 
 // At each of many times in a cycle, the highest pelvis at which the leading stance knee has no less
 // than its flexion and every other leg still reaches its foot.
@@ -244,6 +358,7 @@ std::optional<std::string> Walk::fit_pelvis_height(bool swing_legs_reach) {
 // traversed with an ease-in, ease-out velocity over `duration`, fastest at that fraction of it.
 std::optional<std::string> Walk::build_swing_of(Swing& swing, double span, double rise, double lift, double duration,
                                                 double fastest_at) {
+  if (!(span > 0.0 && duration > 0.0)) return std::string("a swing needs a forward span and a duration");
   // Up from the starting height first, so that the toe clears the ground as the foot turns flat.
   const std::array<CurvePoint<2>, 5> knots = {CurvePoint<2>(0.0, rise), CurvePoint<2>(0.12 * span, rise + 0.6 * (lift - rise)),
                                               CurvePoint<2>(0.35 * span, lift), CurvePoint<2>(0.7 * span, 0.55 * lift),
@@ -385,9 +500,10 @@ void Walk::planted_foot(int side, double strike_time, double rise, glm::dvec3& a
 
 void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const {
   const double first_strike = side * gait_.step_time;
-  const double cycles = std::floor((time - first_strike) / gait_.cycle_time);
+  // A time a rounding error before a heel strike counts as the strike itself.
+  const double cycles = std::floor((time - first_strike) / gait_.cycle_time + 1e-12);
   const double strike = first_strike + cycles * gait_.cycle_time;
-  const double since_strike = time - strike;
+  const double since_strike = std::max(0.0, time - strike);
   if (since_strike <= gait_.stance_time) {
     planted_foot(side, strike, heel_rise(since_strike), ankle, orientation);
     return;
@@ -493,7 +609,13 @@ Walk::Body Walk::stop_body(double since_stop) const {
 }
 
 void Walk::sample(double time, Pose& pose) const {
-  if (ends_.from_standing && time < start_duration_) {
+  if (!following_.empty() && time >= hand_over_begin_) {
+    if (time < hand_over_begin_ + hand_over_duration_) {
+      pose_body(hand_over_body(time - hand_over_begin_), pose);
+    } else {
+      following_.front().sample(time, pose);
+    }
+  } else if (ends_.from_standing && time < start_duration_) {
     pose_body(start_body(time), pose);
   } else if (ends_.stop_after && time >= stop_begin_) {
     pose_body(stop_body(time - stop_begin_), pose);

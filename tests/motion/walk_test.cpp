@@ -409,3 +409,53 @@ TEST_CASE("the knee's swing and loading-response peaks follow the normative gait
     CHECK(std::abs(loading.second - normal_loading.second) < 10.0);
   }
 }
+
+TEST_CASE("changing speed mid-walk blends over a step, without a jump or a slide", "[walk]") {
+  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+    const ResolvedGait normal = gait_for(*skeleton);
+    GaitParameters faster;
+    faster.step_frequency = 130.0;
+    GaitParameters slower;
+    slower.step_frequency = 90.0;
+    const std::vector<GaitChange> changes = {{2.0, gait_for(*skeleton, faster)}, {4.0, gait_for(*skeleton, slower)}};
+    WalkEnds ends;
+    ends.from_standing = true;
+    ends.stop_after = 7.0;
+    auto built = Walk::build(skeleton, normal, std::nullopt, ends, changes);
+    REQUIRE(built.ok());
+    const Walk& walk = built.value();
+    const Recording recording = record(walk, 0.0, *walk.stop_time() + 0.2);
+    INFO(skeleton->name());
+
+    // The hips' speed, averaged over a whole cycle, is each gait's in turn.
+    const auto speed_between = [&](double from, double to) {
+      const auto at = [&](double time) { return recording.worlds[static_cast<std::size_t>(std::lround(time * frame_rate))].positions[0]; };
+      return (at(to).z - at(from).z) / (to - from);
+    };
+    CHECK(speed_between(0.8, 0.8 + normal.cycle_time) == Approx(normal.velocity).epsilon(0.01));
+    CHECK(speed_between(3.0, 3.0 + changes[0].gait.cycle_time) == Approx(changes[0].gait.velocity).epsilon(0.01));
+    CHECK(speed_between(5.2, 5.2 + changes[1].gait.cycle_time) == Approx(changes[1].gait.velocity).epsilon(0.01));
+
+    double fastest = 0.0;
+    for (std::size_t i = 1; i < recording.poses.size(); ++i) {
+      CHECK_FALSE(first_limit_violation(*skeleton, recording.poses[i], 1e-9).has_value());
+      for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
+        const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(recording.poses[i - 1].local_rotations[j],
+                                                                            recording.poses[i].local_rotations[j]))));
+        fastest = std::max(fastest, turn * frame_rate);
+      }
+    }
+    CHECK(fastest < 25.0);
+    for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
+      CHECK(slide(recording, *skeleton, joint(*skeleton, toe)) < 0.0005 * skeleton->body_height());
+    }
+  }
+}
+
+TEST_CASE("gait changes out of order are refused", "[walk]") {
+  const ResolvedGait gait = gait_for(*little_humanoid());
+  const std::vector<GaitChange> changes = {{3.0, gait}, {2.0, gait}};
+  auto walk = Walk::build(little_humanoid(), gait, std::nullopt, {}, changes);
+  REQUIRE_FALSE(walk.ok());
+  CHECK(walk.error() == "gait changes must come in order, each after the walk's start and the change before");
+}

@@ -17,7 +17,9 @@
 // rotation and pelvic tilt.
 
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "strider/motion/curve.h"
 #include "strider/motion/gait_parameters.h"
@@ -36,6 +38,12 @@ struct StanceKnee {
   double mid_stance = 0.0;
 };
 
+// A new gait from a time on: it takes over at the next heel strike, blending over one step.
+struct GaitChange {
+  double time = 0.0;  // s
+  ResolvedGait gait;
+};
+
 // How a walk begins and ends.
 struct WalkEnds {
   bool from_standing = false;        // stand until time 0, then start with the right foot
@@ -48,7 +56,8 @@ class Walk {
   // follows it from its start, and straight on along its end tangent past its end. The humanoid
   // needs H-Anim legs (l/r hip, knee, ankle) and a HumanoidRoot; arms and spine are used if present.
   static Result<Walk, std::string> build(SharedSkeleton skeleton, const ResolvedGait& gait,
-                                         std::optional<Curve<2>> ground_path = std::nullopt, WalkEnds ends = {});
+                                         std::optional<Curve<2>> ground_path = std::nullopt, WalkEnds ends = {},
+                                         std::span<const GaitChange> changes = {});
 
   // Writes the pose at `time` (s) into `pose`, which must be sized for the skeleton. Allocates
   // nothing. Without WalkEnds::from_standing the walk is under way at time 0 (the left heel strikes);
@@ -92,7 +101,12 @@ class Walk {
   };
 
   Walk() = default;
-  std::optional<std::string> plan_ends();
+  static Result<Walk, std::string> build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
+                                                const std::optional<Curve<2>>& ground_path);
+  void plan_start();
+  std::optional<std::string> plan_stop();
+  std::optional<std::string> hand_over(double time, Walk next);
+  Body hand_over_body(double since) const;
   static std::optional<std::string> build_swing_of(Swing& swing, double span, double rise, double lift, double duration,
                                                    double fastest_at);
   double steady_time(double time) const;
@@ -134,6 +148,17 @@ class Walk {
   double stop_begin_ = 0.0;     // the same, as a time of the walk
   double stop_duration_ = 0.0;
   Swing stop_swing_;            // the other foot, to beside it
+  double steady_shift_ = 0.0;   // steady time minus the walk's time
+  double steady_begin_ = 0.0;   // the steady time from which this gait walks
+  // A gait change: the walk in the next gait, and the step over which it takes over.
+  std::vector<Walk> following_;  // none or one
+  int hand_over_side_ = 0;       // the foot whose heel strike begins it
+  double hand_over_strike_ = 0.0;  // that strike, in this gait's steady time
+  double hand_over_next_strike_ = 0.0;  // and in the next's
+  double hand_over_begin_ = 0.0;   // s, walk time
+  double hand_over_duration_ = 0.0;
+  double hand_over_toe_off_ = 0.0;  // the fraction of the step at which the other foot lifts
+  Swing hand_over_swing_;
   std::optional<TimedCurve<1>> pelvis_height_;   // hip midpoint height over one cycle
   std::optional<LimbChain> legs_[2];
   StanceKnee stance_knee_;
