@@ -12,6 +12,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "strider/motion/default_humanoid.h"
+#include "strider/motion/walk.h"
 #include "strider/motion/joint_limits.h"
 #include "strider/motion/pose.h"
 
@@ -311,4 +312,28 @@ TEST_CASE("malformed BVH is refused with the line and the reason", "[bvh]") {
     REQUIRE_FALSE(result.ok());
     CHECK(result.error().kind == BvhErrorKind::io);
   }
+}
+
+TEST_CASE("a walk exported as BVH reads back with the same joint positions", "[bvh]") {
+  const SharedSkeleton little = little_humanoid();
+  auto gait = resolve_gait({}, little->body_height());
+  REQUIRE(gait.ok());
+  WalkEnds ends;
+  ends.from_standing = true;
+  ends.stop_after = 1.0;
+  auto walk = Walk::build(little, gait.value(), std::nullopt, ends);
+  REQUIRE(walk.ok());
+  std::vector<Pose> frames;
+  for (int i = 0; i <= 150; ++i) walk.value().sample(i / 60.0, frames.emplace_back(*little));
+  auto animation = read_bvh(write_bvh(*little, frames, 1.0 / 60.0), "walk.bvh");
+  REQUIRE(animation.ok());
+  REQUIRE(animation.value().frame_count == frames.size());
+  WorldPose world(*little);
+  double worst = 0.0;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    forward_kinematics(*little, frames[f], world);
+    const std::vector<glm::dvec3> positions = bvh_positions(animation.value(), f);
+    for (std::size_t j = 0; j < little->joint_count(); ++j) worst = std::max(worst, glm::length(positions[j] - world.positions[j]));
+  }
+  CHECK(worst < 1e-9 * little->body_height());
 }

@@ -265,6 +265,16 @@ TEST_CASE("a walk along a curved path follows it, feet planted", "[walk]") {
     CHECK(std::hypot(hips.x - on_path.x, hips.z - on_path.y) < 0.1 * height);
   }
   for (const char* toe : {"l_midtarsal", "r_midtarsal"}) CHECK(slide(recording, *little, joint(*little, toe)) < 0.0005 * height);
+  double fastest = 0.0;  // turning as it goes, without a jump
+  for (std::size_t i = 1; i < recording.poses.size(); ++i) {
+    CHECK_FALSE(first_limit_violation(*little, recording.poses[i], 1e-9).has_value());
+    for (std::size_t j = 0; j < little->joint_count(); ++j) {
+      const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(recording.poses[i - 1].local_rotations[j],
+                                                                          recording.poses[i].local_rotations[j]))));
+      fastest = std::max(fastest, turn * frame_rate);
+    }
+  }
+  CHECK(fastest < 25.0);
 }
 
 TEST_CASE("a walk needs legs", "[walk]") {
