@@ -15,9 +15,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "strider/documents/motion_document.h"
 #include "strider/motion/bvh.h"
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/humanoid_xml.h"
+#include "strider/motion/keyframed_motion.h"
 #include "strider/motion/pose.h"
 #include "strider/motion/walk.h"
 
@@ -31,6 +33,7 @@ commands:
   info [FILE]   print a humanoid's joint tree with centres, limits and body height
   fk [FILE]     print the world position and orientation of every joint of a pose, as JSON
   walk [FILE]   generate a walk and print its frames as JSON, or write them as BVH
+  motion FILE   sample a motion document and print its frames as JSON, or write them as BVH
 
 Without FILE the embedded default humanoid (the thesis's "Little", models/little.xml) is used.
 "strider <command> --help" describes each command.
@@ -75,8 +78,28 @@ walk options:
                      (give any consistent subset; formulas 4.6-4.11 derive the rest; none: 110 steps/min)
   --seconds S        how long, default 2
   --fps F            frames per second, default 60, at most 1000
+  --from-standing    stand until time 0, then start (otherwise the walk is under way at 0)
+  --stop-after S     stop at the first heel strike after S seconds and stand
+  --json             print the frames as JSON (the default)
   --bvh FILE         write the frames as BVH to FILE instead of printing JSON
 )";
+
+constexpr const char* motion_help = R"(usage: strider motion FILE [--humanoid XML [file frame options]] [motion options]
+
+Reads the motion document FILE (format "strider-motion", documents/MOTION_FORMAT.md: pelvis, ankle and
+wrist paths with distance or velocity curves, keyframed joint angles), samples it from 0 to its
+duration and prints its frames as JSON like "strider walk": per frame the time (s), the root
+translation and each joint's local rotation [w, x, y, z], joints in the order "joints" lists.
+A defect in FILE exits 1 with the JSON path of the defect, e.g. $.effectors.left_ankle.path.knots[3].
+
+motion options:
+  --humanoid XML     the humanoid the motion moves (default: the embedded Little); the file frame
+                     options apply to it
+  --fps F            frames per second, default 60, at most 1000
+  --bvh OUT          write the frames as BVH to OUT instead of printing JSON
+)";
+
+constexpr double max_motion_seconds = 3600.0;
 
 struct UsageError {
   std::string message;
@@ -85,8 +108,11 @@ struct UsageError {
 struct Arguments {
   std::optional<std::string> file;
   FileFrame frame;
-  std::vector<std::pair<std::string, std::string>> options;  // pose options, in order
+  std::vector<std::pair<std::string, std::string>> options;  // the command's options, in order
+  std::vector<std::string> flags;                            // the command's options without a value
   bool help = false;
+
+  bool has(std::string_view flag) const { return std::find(flags.begin(), flags.end(), flag) != flags.end(); }
 };
 
 std::vector<double> parse_list(std::string_view text, std::size_t count, std::string_view option) {
@@ -110,7 +136,8 @@ std::vector<double> parse_list(std::string_view text, std::size_t count, std::st
   return values;
 }
 
-Arguments parse_arguments(std::span<char*> args, std::initializer_list<std::string_view> pose_options) {
+Arguments parse_arguments(std::span<char*> args, std::initializer_list<std::string_view> pose_options,
+                          std::initializer_list<std::string_view> flag_options = {}) {
   Arguments parsed;
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string_view arg = args[i];
@@ -121,6 +148,10 @@ Arguments parse_arguments(std::span<char*> args, std::initializer_list<std::stri
     if (!arg.starts_with("--")) {
       if (parsed.file) throw UsageError{"more than one FILE: \"" + std::string(arg) + "\""};
       parsed.file = std::string(arg);
+      continue;
+    }
+    if (std::find(flag_options.begin(), flag_options.end(), arg) != flag_options.end()) {
+      parsed.flags.emplace_back(arg);
       continue;
     }
     const auto equals = arg.find('=');
@@ -277,44 +308,31 @@ double option_value(const Arguments& args, std::string_view option, double fallb
   return value;
 }
 
-int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
-  GaitParameters parameters;
-  for (const auto& [name, text] : args.options) {
-    if (name == "--speed") parameters.velocity = parse_list(text, 1, name)[0];
-    if (name == "--step-length") parameters.step_length = parse_list(text, 1, name)[0];
-    if (name == "--cadence") parameters.step_frequency = parse_list(text, 1, name)[0];
-  }
-  const double seconds = option_value(args, "--seconds", 2.0);
-  const double fps = option_value(args, "--fps", 60.0);
-  if (!(seconds > 0.0 && seconds <= 3600.0)) throw UsageError{"--seconds: must be in (0, 3600]"};
-  if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
-  auto gait = resolve_gait(parameters, skeleton->body_height());
-  if (!gait) throw UsageError{gait.error().message};
-  auto walk = Walk::build(skeleton, gait.value());
-  if (!walk) {
-    std::cerr << "strider: " << walk.error() << "\n";
-    return 1;
-  }
-  std::vector<Pose> frames;
-  for (std::size_t i = 0; static_cast<double>(i) / fps <= seconds; ++i) {
-    walk.value().sample(static_cast<double>(i) / fps, frames.emplace_back(*skeleton));
-  }
+std::optional<std::string> read_text(const std::string& path, std::size_t limit) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return std::nullopt;
+  // One byte past the limit, so the reader can tell a file that is too large.
+  std::string text(limit + 1, '\0');
+  file.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (file.bad()) return std::nullopt;
+  text.resize(static_cast<std::size_t>(file.gcount()));
+  return text;
+}
+
+// Writes `frames` as BVH to the --bvh file, or prints them as JSON after the fields of `header`.
+int write_frames(const Skeleton& skeleton, const std::vector<Pose>& frames, double fps, const Arguments& args,
+                 nlohmann::ordered_json header) {
   for (const auto& [name, path] : args.options) {
     if (name != "--bvh") continue;
     std::ofstream file(path, std::ios::binary);
-    write_bvh(file, *skeleton, frames, 1.0 / fps);
+    write_bvh(file, skeleton, frames, 1.0 / fps);
     if (!file) {
       std::cerr << "strider: cannot write " << path << "\n";
       return 1;
     }
     return 0;
   }
-  const ResolvedGait& g = gait.value();
-  nlohmann::ordered_json header = {{"humanoid", skeleton->name()},
-                                   {"fps", fps},
-                                   {"gait", {{"velocity", g.velocity}, {"step_length", g.step_length},
-                                             {"step_frequency", g.step_frequency}, {"double_support_time", g.double_support_time}}},
-                                   {"joints", skeleton->joint_names()}};
+  header["joints"] = skeleton.joint_names();
   const std::string head = header.dump();
   std::cout << head.substr(0, head.size() - 1) << ",\n \"frames\": [\n";
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -327,6 +345,86 @@ int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
   }
   std::cout << " ]}\n";
   return 0;
+}
+
+int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
+  GaitParameters parameters;
+  for (const auto& [name, text] : args.options) {
+    if (name == "--speed") parameters.velocity = parse_list(text, 1, name)[0];
+    if (name == "--step-length") parameters.step_length = parse_list(text, 1, name)[0];
+    if (name == "--cadence") parameters.step_frequency = parse_list(text, 1, name)[0];
+  }
+  const double seconds = option_value(args, "--seconds", 2.0);
+  const double fps = option_value(args, "--fps", 60.0);
+  if (!(seconds > 0.0 && seconds <= 3600.0)) throw UsageError{"--seconds: must be in (0, 3600]"};
+  if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
+  if (args.has("--json") && std::any_of(args.options.begin(), args.options.end(), [](const auto& o) { return o.first == "--bvh"; })) {
+    throw UsageError{"--json and --bvh: choose one"};
+  }
+  auto gait = resolve_gait(parameters, skeleton->body_height());
+  if (!gait) throw UsageError{gait.error().message};
+  WalkEnds ends;
+  ends.from_standing = args.has("--from-standing");
+  for (const auto& [name, text] : args.options) {
+    if (name == "--stop-after") ends.stop_after = parse_list(text, 1, name)[0];
+  }
+  auto walk = Walk::build(skeleton, gait.value(), std::nullopt, ends);
+  if (!walk) {
+    std::cerr << "strider: " << walk.error() << "\n";
+    return 1;
+  }
+  std::vector<Pose> frames;
+  for (std::size_t i = 0; static_cast<double>(i) / fps <= seconds; ++i) {
+    walk.value().sample(static_cast<double>(i) / fps, frames.emplace_back(*skeleton));
+  }
+  const ResolvedGait& g = gait.value();
+  const nlohmann::ordered_json header = {
+      {"humanoid", skeleton->name()},
+      {"fps", fps},
+      {"gait", {{"velocity", g.velocity}, {"step_length", g.step_length}, {"step_frequency", g.step_frequency},
+                {"double_support_time", g.double_support_time}}}};
+  return write_frames(*skeleton, frames, fps, args, header);
+}
+
+int run_motion(const Arguments& args) {
+  if (!args.file) throw UsageError{"motion: missing FILE"};
+  const double fps = option_value(args, "--fps", 60.0);
+  if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
+  Arguments humanoid = args;
+  humanoid.file.reset();
+  for (const auto& [name, path] : args.options) {
+    if (name == "--humanoid") humanoid.file = path;
+  }
+  const auto skeleton = load(humanoid);
+  if (!skeleton) return 1;
+  const std::string& file = *args.file;
+  const auto text = read_text(file, strider::documents::max_motion_document_bytes);
+  if (!text) {
+    std::cerr << "strider: " << file << ": cannot read\n";
+    return 1;
+  }
+  auto spec = strider::documents::read_motion_document(*text, **skeleton);
+  if (!spec) {
+    std::cerr << "strider: " << file << ": " << spec.error().path << ": " << spec.error().message << "\n";
+    return 1;
+  }
+  auto motion = KeyframedMotion::build(*skeleton, std::move(spec).value());
+  if (!motion) {
+    std::cerr << "strider: " << file << ": " << motion.error() << "\n";
+    return 1;
+  }
+  const double duration = motion.value().duration();
+  if (duration > max_motion_seconds) {
+    std::cerr << "strider: " << file << ": $.duration: expected at most " << max_motion_seconds
+              << " seconds to sample, got " << duration << "\n";
+    return 1;
+  }
+  std::vector<Pose> frames;
+  for (std::size_t i = 0; static_cast<double>(i) / fps <= duration; ++i) {
+    motion.value().sample(static_cast<double>(i) / fps, frames.emplace_back(**skeleton));
+  }
+  const nlohmann::ordered_json header = {{"humanoid", (*skeleton)->name()}, {"fps", fps}, {"duration", duration}};
+  return write_frames(**skeleton, frames, fps, args, header);
 }
 
 int run(int argc, char** argv) {
@@ -356,13 +454,23 @@ int run(int argc, char** argv) {
     return skeleton ? run_fk(**skeleton, build_pose(**skeleton, args)) : 1;
   }
   if (command == "walk") {
-    const Arguments args = parse_arguments(rest, {"--speed", "--step-length", "--cadence", "--seconds", "--fps", "--bvh"});
+    const Arguments args = parse_arguments(rest, {"--speed", "--step-length", "--cadence", "--seconds", "--fps", "--bvh",
+                                                  "--stop-after"},
+                                           {"--json", "--from-standing"});
     if (args.help) {
       std::cout << walk_help << frame_help;
       return 0;
     }
     const auto skeleton = load(args);
     return skeleton ? run_walk(*skeleton, args) : 1;
+  }
+  if (command == "motion") {
+    const Arguments args = parse_arguments(rest, {"--humanoid", "--fps", "--bvh"});
+    if (args.help) {
+      std::cout << motion_help << frame_help;
+      return 0;
+    }
+    return run_motion(args);
   }
   throw UsageError{"unknown command \"" + std::string(command) + "\""};
 }

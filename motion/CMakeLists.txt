@@ -13,6 +13,7 @@ add_library(strider_motion
   src/humanoid_xml.cpp
   src/jacobian_ik.cpp
   src/joint_limits.cpp
+  src/keyframed_motion.cpp
   src/limb_ik.cpp
   src/pose.cpp
   src/skeleton.cpp

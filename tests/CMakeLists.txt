@@ -12,6 +12,7 @@ add_executable(motion_tests
   motion/humanoid_xml_test.cpp
   motion/jacobian_ik_test.cpp
   motion/joint_limits_test.cpp
+  motion/keyframed_motion_test.cpp
   motion/limb_ik_test.cpp
   motion/skeleton_test.cpp
   motion/timed_curve_test.cpp
@@ -22,6 +23,11 @@ target_compile_definitions(motion_tests PRIVATE
   STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 catch_discover_tests(motion_tests)
+
+add_executable(document_tests documents/motion_document_test.cpp)
+target_link_libraries(document_tests PRIVATE strider_test_main strider::documents nlohmann_json::nlohmann_json strider::warnings)
+target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+catch_discover_tests(document_tests)
 
 # Replaces global operator new to count allocations, so it is a program of its own.
 add_executable(no_allocation_tests no_allocation_test.cpp)

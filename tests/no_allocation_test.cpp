@@ -136,3 +136,39 @@ TEST_CASE("curve and track queries allocate nothing", "[curve]") {
   CHECK(allocations.load() == before);
   CHECK(std::isfinite(checksum + samples[7].x));
 }
+
+// Keyframed motion: appended here, so its header is included here too.
+#include "strider/motion/keyframed_motion.h"
+
+TEST_CASE("keyframed motion frames allocate nothing", "[keyframed]") {
+  const SharedSkeleton little = little_humanoid();
+  const auto rest = [&](const char* name) { return little->rest_centres()[*little->find_joint(name)]; };
+  const glm::dquat identity(1.0, 0.0, 0.0, 0.0);
+  KeyframedMotionSpec spec;
+  spec.duration = 2.0;
+  spec.pelvis = TrajectorySpec{{{rest("HumanoidRoot"), rest("HumanoidRoot") + glm::dvec3(0.05, -0.1, 0.1)}, 0.0},
+                               {DistanceSpec::Kind::velocity, {0.0, 1.0, 2.0}, {0.0, 0.1, 0.0}, 0.0},
+                               RotationTrackSpec{{0.0, 2.0}, {identity, rotation_from_euler({0.0, 0.2, 0.0})},
+                                                 RotationTrack::Interpolation::squad}};
+  spec.effectors[Limb::right_arm].trajectory = {{{rest("r_wrist"), rest("r_wrist") + glm::dvec3(0.5, 0.8, 0.3)}, 0.0},
+                                                {DistanceSpec::Kind::distance, {0.0, 2.0}, {0.0, 1.0}, 0.0},
+                                                std::nullopt};
+  spec.effectors[Limb::left_leg].trajectory = {{{rest("l_ankle"), rest("l_ankle") + glm::dvec3(0.0, 0.3, 0.3)}, 0.0},
+                                               {DistanceSpec::Kind::distance, {0.0, 2.0}, {0.0, 0.4}, 0.0},
+                                               RotationTrackSpec{{0.0, 2.0}, {identity, rotation_from_euler({0.3, 0.0, 0.0})},
+                                                                 RotationTrack::Interpolation::slerp}};
+  spec.effectors[Limb::left_leg].swivel = {SwivelMode::pole, rest("l_knee") + glm::dvec3(0.0, 0.0, 10.0), 0.0};
+  spec.joints["vl5"] = EulerTrackSpec{{0.0, 1.0, 2.0}, {{0.0, 0.0, 0.0}, {0.1, 0.2, 0.0}, {0.0, 0.0, 0.1}}, 0.0};
+  spec.joints["skullbase"] = RotationTrackSpec{{0.0, 2.0}, {identity, rotation_from_euler({0.0, -0.4, 0.0})},
+                                               RotationTrack::Interpolation::squad};
+  auto motion = KeyframedMotion::build(little, spec);
+  REQUIRE(motion.ok());
+  Pose pose(*little);
+  WorldPose world(*little);
+  const long before = allocations.load();
+  for (int frame = 0; frame < 600; ++frame) {
+    motion.value().sample(frame / 300.0, pose);
+    forward_kinematics(*little, pose, world);
+  }
+  CHECK(allocations.load() == before);
+}

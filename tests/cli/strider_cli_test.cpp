@@ -127,3 +127,85 @@ TEST_CASE("strider walk writes BVH") {
   std::remove(path.c_str());
   CHECK(std::string(start.data()) == "HIERARCHY");
 }
+
+namespace {
+
+// A file in /tmp holding `text`, removed with the object.
+struct TemporaryFile {
+  std::string path;
+  TemporaryFile(const std::string& name, const std::string& text) : path("/tmp/strider_cli_test_" + name) {
+    std::FILE* file = std::fopen(path.c_str(), "w");
+    REQUIRE(file != nullptr);
+    std::fwrite(text.data(), 1, text.size(), file);
+    std::fclose(file);
+  }
+  TemporaryFile(const TemporaryFile&) = delete;
+  TemporaryFile& operator=(const TemporaryFile&) = delete;
+  ~TemporaryFile() { std::remove(path.c_str()); }
+};
+
+}  // namespace
+
+TEST_CASE("strider motion prints the sample document's frames as JSON", "[motion_document]") {
+  const Run run = strider(std::string("motion ") + STRIDER_MODELS_DIR + "/wave.motion.json --fps 10");
+  REQUIRE(run.exit_code == 0);
+  const auto out = nlohmann::json::parse(run.output);
+  CHECK(out["humanoid"] == "Little");
+  CHECK(out["duration"].get<double>() == 4.0);
+  CHECK(out["joints"].size() == 25);
+  REQUIRE(out["frames"].size() == 41);
+  CHECK(out["frames"][40]["time"].get<double>() == Approx(4.0));
+  CHECK(out["frames"][20]["rotations"].size() == 25);
+  CHECK(out["frames"][20]["root_translation"].size() == 3);
+  CHECK(strider(std::string("motion ") + STRIDER_MODELS_DIR + "/wave.motion.json --fps 10").output == run.output);
+}
+
+TEST_CASE("strider motion reads the humanoid from a file and writes BVH", "[motion_document]") {
+  const std::string bvh = "/tmp/strider_cli_motion_test.bvh";
+  const Run run = strider(std::string("motion ") + STRIDER_MODELS_DIR + "/wave.motion.json --humanoid " +
+                          STRIDER_MODELS_DIR + "/little.xml --up -z --forward +x --fps 5 --bvh " + bvh);
+  REQUIRE(run.exit_code == 0);
+  std::FILE* file = std::fopen(bvh.c_str(), "r");
+  REQUIRE(file != nullptr);
+  std::array<char, 10> start{};
+  CHECK(std::fread(start.data(), 1, 9, file) == 9);
+  std::fclose(file);
+  std::remove(bvh.c_str());
+  CHECK(std::string(start.data()) == "HIERARCHY");
+}
+
+TEST_CASE("strider motion rejects a bad document with exit code 1 and the defect's path", "[motion_document]") {
+  const TemporaryFile bad("bad.motion.json", R"({"format": "strider-motion", "version": 1, "duration": 1,
+    "effectors": {"left_ankle": {"path": {"knots": [[0, 0, 0], [1, 2]]}, "distance": {"keys": [[0, 0], [1, 1]]}}}})");
+  const Run run = strider("motion " + bad.path);
+  CHECK(run.exit_code == 1);
+  CHECK_THAT(run.output, Contains("strider: " + bad.path +
+                                  ": $.effectors.left_ankle.path.knots[1]: expected an array of 3 numbers, got 2"));
+
+  const TemporaryFile malformed("malformed.motion.json", "{\"format\": ");
+  CHECK_THAT(strider("motion " + malformed.path).output, Contains(": $: expected JSON, got malformed text at byte"));
+  CHECK(strider("motion /nonexistent.motion.json").exit_code == 1);
+  CHECK_THAT(strider("motion /nonexistent.motion.json").output,
+             Contains("strider: /nonexistent.motion.json: cannot read"));
+}
+
+TEST_CASE("strider motion needs a FILE and a sane frame rate", "[motion_document]") {
+  const Run help = strider("motion --help");
+  CHECK(help.exit_code == 0);
+  CHECK_THAT(help.output, Contains("usage: strider motion FILE"));
+  CHECK(strider("motion").exit_code == 2);
+  CHECK_THAT(strider("motion").output, Contains("strider: motion: missing FILE"));
+  CHECK_THAT(strider(std::string("motion ") + STRIDER_MODELS_DIR + "/wave.motion.json --fps 0").output,
+             Contains("strider: --fps: must be in (0, 1000]"));
+}
+
+TEST_CASE("strider walk can start from standing and stop") {
+  const Run run = strider("walk --from-standing --stop-after 1 --seconds 3 --fps 10 --json");
+  REQUIRE(run.exit_code == 0);
+  const auto frames = nlohmann::json::parse(run.output)["frames"];
+  REQUIRE(frames.size() == 31);
+  CHECK(frames[0]["root_translation"][0].get<double>() == 0.0);            // standing square at first
+  CHECK(frames[29]["root_translation"] == frames[30]["root_translation"]);  // and at the end
+  CHECK(frames[30]["root_translation"][2].get<double>() > 5.0);
+  CHECK(strider("walk --json --bvh x.bvh").exit_code == 2);
+}
