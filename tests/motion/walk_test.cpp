@@ -1,5 +1,6 @@
 #include "strider/motion/walk.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -118,6 +119,32 @@ std::vector<double> strikes(const Recording& recording, const std::vector<bool>&
   return times;
 }
 
+// The fastest any joint turns between two frames, rad/s.
+double fastest_turn(const Recording& recording) {
+  double fastest = 0.0;
+  for (std::size_t i = 1; i < recording.poses.size(); ++i) {
+    for (std::size_t j = 0; j < recording.poses[i].local_rotations.size(); ++j) {
+      const double dot = std::abs(glm::dot(recording.poses[i - 1].local_rotations[j], recording.poses[i].local_rotations[j]));
+      fastest = std::max(fastest, 2.0 * std::acos(std::min(1.0, dot)) * frame_rate);
+    }
+  }
+  return fastest;
+}
+
+// The number of frames in which some joint is outside its limits.
+std::size_t frames_outside_limits(const Recording& recording, const Skeleton& skeleton) {
+  return static_cast<std::size_t>(std::count_if(recording.poses.begin(), recording.poses.end(), [&](const Pose& pose) {
+    return first_limit_violation(skeleton, pose, 1e-9).has_value();
+  }));
+}
+
+// Both toes planted without sliding, by 0.05% of body height.
+void check_no_slide(const Recording& recording, const Skeleton& skeleton) {
+  for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
+    CHECK(slide(recording, skeleton, joint(skeleton, toe)) < 0.0005 * skeleton.body_height());
+  }
+}
+
 double knee_flexion(const Skeleton& skeleton, const WorldPose& world, const std::string& side) {
   const glm::dvec3 thigh = world.positions[joint(skeleton, side + "knee")] - world.positions[joint(skeleton, side + "hip")];
   const glm::dvec3 shank = world.positions[joint(skeleton, side + "ankle")] - world.positions[joint(skeleton, side + "knee")];
@@ -176,9 +203,7 @@ TEST_CASE("a planted foot does not slide and no foot goes below the ground", "[w
     const ResolvedGait gait = gait_for(*skeleton);
     const Walk walk = walk_of(skeleton, gait);
     const Recording recording = record(walk, 0.0, 2.0 * gait.cycle_time);
-    for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
-      CHECK(slide(recording, *skeleton, joint(*skeleton, toe)) < 0.0005 * skeleton->body_height());
-    }
+    check_no_slide(recording, *skeleton);
     for (const char* ankle : {"l_ankle", "r_ankle"}) {  // nor, while the foot is flat, its ankle
       CHECK(slide(recording, *skeleton, joint(*skeleton, ankle)) < 0.0005 * skeleton->body_height());
     }
@@ -197,19 +222,11 @@ TEST_CASE("a walk keeps every joint limit, the knees never hyperextend, and join
     const ResolvedGait gait = gait_for(*skeleton);
     const Walk walk = walk_of(skeleton, gait);
     const Recording recording = record(walk, 0.0, 2.0 * gait.cycle_time);
-    double fastest = 0.0;
-    for (std::size_t i = 0; i < recording.poses.size(); ++i) {
-      CHECK_FALSE(first_limit_violation(*skeleton, recording.poses[i], 1e-9).has_value());
-      for (const char* side : {"l_", "r_"}) CHECK(knee_flexion(*skeleton, recording.worlds[i], side) > 0.0);
-      if (i == 0) continue;
-      for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
-        const glm::dquat& a = recording.poses[i - 1].local_rotations[j];
-        const glm::dquat& b = recording.poses[i].local_rotations[j];
-        const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(a, b))));
-        fastest = std::max(fastest, turn * frame_rate);
-      }
+    CHECK(frames_outside_limits(recording, *skeleton) == 0);
+    for (const WorldPose& world : recording.worlds) {
+      for (const char* side : {"l_", "r_"}) CHECK(knee_flexion(*skeleton, world, side) > 0.0);
     }
-    CHECK(fastest < 25.0);  // rad/s: no jumps (a human knee peaks near 8; these long steps are quicker)
+    CHECK(fastest_turn(recording) < 25.0);  // rad/s: no jumps (a human knee peaks near 8; these long steps are quicker)
   }
 }
 
@@ -264,17 +281,9 @@ TEST_CASE("a walk along a curved path follows it, feet planted", "[walk]") {
     const CurvePoint<2> on_path = path.value().at_length(gait.velocity * recording.times[i]);
     CHECK(std::hypot(hips.x - on_path.x, hips.z - on_path.y) < 0.1 * height);
   }
-  for (const char* toe : {"l_midtarsal", "r_midtarsal"}) CHECK(slide(recording, *little, joint(*little, toe)) < 0.0005 * height);
-  double fastest = 0.0;  // turning as it goes, without a jump
-  for (std::size_t i = 1; i < recording.poses.size(); ++i) {
-    CHECK_FALSE(first_limit_violation(*little, recording.poses[i], 1e-9).has_value());
-    for (std::size_t j = 0; j < little->joint_count(); ++j) {
-      const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(recording.poses[i - 1].local_rotations[j],
-                                                                          recording.poses[i].local_rotations[j]))));
-      fastest = std::max(fastest, turn * frame_rate);
-    }
-  }
-  CHECK(fastest < 25.0);
+  check_no_slide(recording, *little);
+  CHECK(frames_outside_limits(recording, *little) == 0);  // turning as it goes, without a jump
+  CHECK(fastest_turn(recording) < 25.0);
 }
 
 TEST_CASE("a walk needs legs", "[walk]") {
@@ -321,19 +330,9 @@ TEST_CASE("a walk from standing to standing starts and stops still, without jump
     CHECK(hips.z > 2.0 * gait.step_length);
     CHECK(std::abs(hips.z - at(stop + 0.1).positions[joint(*skeleton, "l_ankle")].z) < 0.05 * skeleton->body_height());
 
-    double fastest = 0.0;
-    for (std::size_t i = 1; i < recording.poses.size(); ++i) {
-      CHECK_FALSE(first_limit_violation(*skeleton, recording.poses[i], 1e-9).has_value());
-      for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
-        const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(recording.poses[i - 1].local_rotations[j],
-                                                                            recording.poses[i].local_rotations[j]))));
-        fastest = std::max(fastest, turn * frame_rate);
-      }
-    }
-    CHECK(fastest < 25.0);
-    for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
-      CHECK(slide(recording, *skeleton, joint(*skeleton, toe)) < 0.0005 * skeleton->body_height());
-    }
+    CHECK(frames_outside_limits(recording, *skeleton) == 0);
+    CHECK(fastest_turn(recording) < 25.0);
+    check_no_slide(recording, *skeleton);
     double lowest = 0.0;
     for (const WorldPose& world : recording.worlds) {
       for (const char* name : {"l_midtarsal", "r_midtarsal"}) lowest = std::min(lowest, world.positions[joint(*skeleton, name)].y);
@@ -446,19 +445,9 @@ TEST_CASE("changing speed mid-walk blends over a step, without a jump or a slide
     CHECK(speed_between(3.0, 3.0 + changes[0].gait.cycle_time) == Approx(changes[0].gait.velocity).epsilon(0.01));
     CHECK(speed_between(5.2, 5.2 + changes[1].gait.cycle_time) == Approx(changes[1].gait.velocity).epsilon(0.01));
 
-    double fastest = 0.0;
-    for (std::size_t i = 1; i < recording.poses.size(); ++i) {
-      CHECK_FALSE(first_limit_violation(*skeleton, recording.poses[i], 1e-9).has_value());
-      for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
-        const double turn = 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(recording.poses[i - 1].local_rotations[j],
-                                                                            recording.poses[i].local_rotations[j]))));
-        fastest = std::max(fastest, turn * frame_rate);
-      }
-    }
-    CHECK(fastest < 25.0);
-    for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
-      CHECK(slide(recording, *skeleton, joint(*skeleton, toe)) < 0.0005 * skeleton->body_height());
-    }
+    CHECK(frames_outside_limits(recording, *skeleton) == 0);
+    CHECK(fastest_turn(recording) < 25.0);
+    check_no_slide(recording, *skeleton);
   }
 }
 
