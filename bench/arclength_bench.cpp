@@ -3,7 +3,6 @@
 // bench/README.md.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -13,14 +12,14 @@
 
 #include "strider/motion/curve.h"
 
+#include "timing.h"
+
 namespace {
 
+namespace bench = strider::bench;
 namespace motion = strider::motion;
-using Clock = std::chrono::steady_clock;
 using Point = motion::CurvePoint<3>;
 
-constexpr int run_count = 31;
-constexpr std::chrono::duration<double, std::nano> run_length = std::chrono::milliseconds(20);
 constexpr std::size_t query_count = 4096;  // cycled through, so that no call repeats the previous one's work
 constexpr int knot_count = 16;
 
@@ -65,36 +64,10 @@ std::vector<double> uniform_values(double upper, std::mt19937& random) {
   return values;
 }
 
-// One timed run: ns per call over `calls` calls.
-template <class Call>
-double time_run(Call& call, std::size_t calls) {
-  const auto start = Clock::now();
-  for (std::size_t i = 0; i < calls; ++i) call(i);
-  return std::chrono::duration<double, std::nano>(Clock::now() - start).count() / static_cast<double>(calls);
-}
-
-// The number of calls that makes a run last about run_length; also warms the caches up.
-template <class Call>
-std::size_t calls_per_run(Call& call) {
-  std::size_t calls = 64;
-  while (time_run(call, calls) * static_cast<double>(calls) < run_length.count() / 10) calls *= 2;
-  return std::max<std::size_t>(1, static_cast<std::size_t>(run_length.count() / time_run(call, calls)));
-}
-
-double median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
-struct Timing {
-  std::size_t calls = 0;
-  std::vector<double> ns_per_call;
-};
-
-void report(const char* what, const Timing& timing) {
+void report(const char* what, const bench::Timing& timing) {
   const auto [fastest, slowest] = std::minmax_element(timing.ns_per_call.begin(), timing.ns_per_call.end());
   std::printf("%s: %.1f ns per call (median of %d runs of %zu calls; runs %.1f..%.1f)\n", what,
-              median(timing.ns_per_call), run_count, timing.calls, *fastest, *slowest);
+              bench::median(timing.ns_per_call), bench::run_count, timing.calls, *fastest, *slowest);
 }
 
 }  // namespace
@@ -104,24 +77,13 @@ int main() {
   std::mt19937 random(20240611);
   auto at_length = timed([&path](double s) { return path.at_length(s); }, uniform_values(path.length(), random));
   auto at = timed([&path](double u) { return path.at(u); }, uniform_values(knot_count - 1.0, random));
-  Timing at_length_timing{calls_per_run(at_length), {}};
-  Timing at_timing{calls_per_run(at), {}};
-
   // Interleaved, alternating which goes first, so that machine noise falls on both alike.
-  for (int run = 0; run < run_count; ++run) {
-    if (run % 2 == 0) {
-      at_length_timing.ns_per_call.push_back(time_run(at_length, at_length_timing.calls));
-      at_timing.ns_per_call.push_back(time_run(at, at_timing.calls));
-    } else {
-      at_timing.ns_per_call.push_back(time_run(at, at_timing.calls));
-      at_length_timing.ns_per_call.push_back(time_run(at_length, at_length_timing.calls));
-    }
-  }
+  const auto [at_length_timing, at_timing] = bench::time_pair(at_length, at);
 
   std::printf("walking path: Cardinal spline (tension 0) of %zu knots, %.3f units long\n", path.knot_count(),
               path.length());
   report("Curve<3>::at_length, random arc lengths", at_length_timing);
   report("Curve<3>::at, random parameters (for scale)", at_timing);
   std::printf("checksum %.6g %.6g\n", at_length.checksum, at.checksum);
-  std::printf("figure arclength_query_ns %.1f ns\n", median(at_length_timing.ns_per_call));
+  std::printf("figure arclength_query_ns %.1f ns\n", bench::median(at_length_timing.ns_per_call));
 }

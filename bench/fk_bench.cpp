@@ -2,7 +2,6 @@
 // ChainFkSolverPos_recursive on a 7-joint human arm of the same proportions. Method: bench/README.md.
 
 #include <algorithm>
-#include <chrono>
 #include <cstddef>
 #include <cstdio>
 #include <random>
@@ -17,13 +16,13 @@
 #include "strider/motion/joint_limits.h"
 #include "strider/motion/pose.h"
 
+#include "timing.h"
+
 namespace {
 
+namespace bench = strider::bench;
 namespace motion = strider::motion;
-using Clock = std::chrono::steady_clock;
 
-constexpr int run_count = 31;
-constexpr std::chrono::duration<double, std::nano> run_length = std::chrono::milliseconds(20);
 constexpr std::size_t pose_count = 16;  // cycled through so that no call repeats the previous one's work
 constexpr double max_angle = 0.5;       // radians, either way about each axis
 
@@ -91,36 +90,10 @@ struct KdlFk {
   }
 };
 
-// One timed run: ns per call over `calls` calls.
-template <class Fk>
-double time_run(Fk& fk, std::size_t calls) {
-  const auto start = Clock::now();
-  for (std::size_t call = 0; call < calls; ++call) fk(call);
-  return std::chrono::duration<double, std::nano>(Clock::now() - start).count() / static_cast<double>(calls);
-}
-
-// The number of calls that makes a run last about run_length; also warms the caches up.
-template <class Fk>
-std::size_t calls_per_run(Fk& fk) {
-  std::size_t calls = 64;
-  while (time_run(fk, calls) * static_cast<double>(calls) < run_length.count() / 10) calls *= 2;
-  return std::max<std::size_t>(1, static_cast<std::size_t>(run_length.count() / time_run(fk, calls)));
-}
-
-double median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
-struct Timing {
-  std::size_t calls = 0;
-  std::vector<double> ns_per_call;
-};
-
-void report(const char* what, std::size_t joints, const Timing& timing) {
+void report(const char* what, std::size_t joints, const bench::Timing& timing) {
   const auto [fastest, slowest] = std::minmax_element(timing.ns_per_call.begin(), timing.ns_per_call.end());
   std::printf("%s, %zu joints: %.1f ns per call (median of %d runs of %zu calls; runs %.1f..%.1f)\n", what, joints,
-              median(timing.ns_per_call), run_count, timing.calls, *fastest, *slowest);
+              bench::median(timing.ns_per_call), bench::run_count, timing.calls, *fastest, *slowest);
 }
 
 }  // namespace
@@ -128,26 +101,15 @@ void report(const char* what, std::size_t joints, const Timing& timing) {
 int main() {
   OurFk ours;
   KdlFk kdl;
-  Timing our_timing{calls_per_run(ours), {}};
-  Timing kdl_timing{calls_per_run(kdl), {}};
-
   // Interleaved, alternating which goes first, so that machine noise falls on both alike.
-  for (int run = 0; run < run_count; ++run) {
-    if (run % 2 == 0) {
-      our_timing.ns_per_call.push_back(time_run(ours, our_timing.calls));
-      kdl_timing.ns_per_call.push_back(time_run(kdl, kdl_timing.calls));
-    } else {
-      kdl_timing.ns_per_call.push_back(time_run(kdl, kdl_timing.calls));
-      our_timing.ns_per_call.push_back(time_run(ours, our_timing.calls));
-    }
-  }
+  const auto [our_timing, kdl_timing] = bench::time_pair(ours, kdl);
 
   report("strider forward_kinematics, Little humanoid", ours.joint_count(), our_timing);
   report("KDL ChainFkSolverPos_recursive::JntToCart, arm chain", kdl.joint_count(), kdl_timing);
   std::printf("checksum %.6g %.6g\n", ours.checksum, kdl.checksum);
 
-  const double our_per_joint = median(our_timing.ns_per_call) / static_cast<double>(ours.joint_count());
-  const double kdl_per_joint = median(kdl_timing.ns_per_call) / static_cast<double>(kdl.joint_count());
+  const double our_per_joint = bench::median(our_timing.ns_per_call) / static_cast<double>(ours.joint_count());
+  const double kdl_per_joint = bench::median(kdl_timing.ns_per_call) / static_cast<double>(kdl.joint_count());
   std::printf("figure fk_ns_per_joint %.3f ns\n", our_per_joint);
   std::printf("figure kdl_fk_ns_per_joint %.3f ns\n", kdl_per_joint);
   std::printf("figure fk_vs_kdl %.2f x\n", kdl_per_joint / our_per_joint);

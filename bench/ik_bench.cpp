@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -27,14 +26,15 @@
 #include "strider/motion/limb_ik.h"
 #include "strider/motion/pose.h"
 
+#include "kdl_arm.h"
+#include "timing.h"
+
 namespace {
 
+namespace bench = strider::bench;
 namespace motion = strider::motion;
-using Clock = std::chrono::steady_clock;
 constexpr double pi = std::numbers::pi;
 
-constexpr int run_count = 31;
-constexpr std::chrono::duration<double, std::nano> run_length = std::chrono::milliseconds(20);
 constexpr std::size_t goal_count = 1024;  // cycled through, so no solve repeats the previous one's work
 constexpr double position_tolerance = 1e-5;     // of body height: a solve ending nearer has succeeded
 constexpr double orientation_tolerance = 1e-5;  // radians
@@ -76,10 +76,9 @@ motion::Pose leaning_body(const motion::LimbChain& chain) {
   return body;
 }
 
-KDL::Vector kdl_vector(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
-
 KDL::Frame kdl_frame(const glm::dvec3& position, const glm::dquat& orientation) {
-  return {KDL::Rotation::Quaternion(orientation.x, orientation.y, orientation.z, orientation.w), kdl_vector(position)};
+  return {KDL::Rotation::Quaternion(orientation.x, orientation.y, orientation.z, orientation.w),
+          bench::kdl_vector(position)};
 }
 
 // Goals the wrist reaches in random arm configurations within the limits, in the chain-parent frame
@@ -155,23 +154,6 @@ struct OurBatch {
   }
 };
 
-// The arm as KDL sees it, from the chain parent's frame: the shoulder's centre, the shoulder's
-// R = Rx * Ry * Rz as three joints, the upper arm, the hinge, the forearm, the wrist as three joints.
-KDL::Chain kdl_arm(const motion::LimbChain& chain) {
-  const auto offsets = chain.skeleton().rest_offsets();
-  const KDL::Joint hinge(KDL::Vector::Zero(), kdl_vector(chain.hinge_axis()), KDL::Joint::RotAxis);
-  KDL::Chain arm;
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed), KDL::Frame(kdl_vector(offsets[chain.root_joint()]))));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotX)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotY)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame(kdl_vector(offsets[chain.middle_joint()]))));
-  arm.addSegment(KDL::Segment(hinge, KDL::Frame(kdl_vector(offsets[chain.end_joint()]))));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotX)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotY)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ)));
-  return arm;
-}
-
 // KDL's LMA with its default tolerance and iteration limit; position and rotation weighed alike.
 // Every solve is seeded from zeros. The solver keeps a reference to `arm`, so this never moves.
 struct KdlSolve {
@@ -182,7 +164,8 @@ struct KdlSolve {
   KDL::JntArray angles{arm.getNrOfJoints()};
   double checksum = 0.0;
 
-  KdlSolve(const motion::LimbChain& chain, const std::vector<KDL::Frame>& goals) : arm(kdl_arm(chain)), goals(goals) {}
+  KdlSolve(const motion::LimbChain& chain, const std::vector<KDL::Frame>& goals)
+      : arm(bench::kdl_arm(chain)), goals(goals) {}
   KdlSolve(const KdlSolve&) = delete;
   KdlSolve& operator=(const KdlSolve&) = delete;
 
@@ -246,27 +229,6 @@ KdlOutcome kdl_outcome(KdlSolve& kdl, double body_height) {
   return outcome;
 }
 
-// One timed run: ns per call over `calls` calls.
-template <class Solve>
-double time_run(Solve& solve, std::size_t calls) {
-  const auto start = Clock::now();
-  for (std::size_t call = 0; call < calls; ++call) solve(call);
-  return std::chrono::duration<double, std::nano>(Clock::now() - start).count() / static_cast<double>(calls);
-}
-
-// The number of calls that makes a run last about run_length; also warms the caches up.
-template <class Solve>
-std::size_t calls_per_run(Solve& solve) {
-  std::size_t calls = 64;
-  while (time_run(solve, calls) * static_cast<double>(calls) < run_length.count() / 10) calls *= 2;
-  return std::max<std::size_t>(1, static_cast<std::size_t>(run_length.count() / time_run(solve, calls)));
-}
-
-double median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
 struct Variant {
   const char* name;  // the figure's name
   const char* what;
@@ -274,18 +236,19 @@ struct Variant {
   std::size_t calls = 0;
   std::vector<double> ns_per_call;
 
-  double median_ns() const { return median(ns_per_call); }
+  double median_ns() const { return bench::median(ns_per_call); }
 };
 
 template <class Solve>
 Variant variant(const char* name, const char* what, Solve& solve) {
-  return {name, what, [&solve](std::size_t calls) { return time_run(solve, calls); }, calls_per_run(solve), {}};
+  return {name, what, [&solve](std::size_t calls) { return bench::time_run(solve, calls); },
+          bench::calls_per_run(solve), {}};
 }
 
 // Every variant once per round, each round starting at the next variant, so that machine noise and
 // any order effect fall on all alike.
 void time_interleaved(std::vector<Variant>& variants) {
-  for (int round = 0; round < run_count; ++round) {
+  for (int round = 0; round < bench::run_count; ++round) {
     for (std::size_t i = 0; i < variants.size(); ++i) {
       Variant& v = variants[(static_cast<std::size_t>(round) + i) % variants.size()];
       v.ns_per_call.push_back(v.run(v.calls));
@@ -296,7 +259,7 @@ void time_interleaved(std::vector<Variant>& variants) {
 void report(const Variant& v) {
   const auto [fastest, slowest] = std::minmax_element(v.ns_per_call.begin(), v.ns_per_call.end());
   std::printf("%s %.1f ns: %s (median of %d runs of %zu calls; runs %.1f..%.1f)\n", v.name, v.median_ns(), v.what,
-              run_count, v.calls, *fastest, *slowest);
+              bench::run_count, v.calls, *fastest, *slowest);
 }
 
 double median_ns(const std::vector<Variant>& variants, std::string_view name) {

@@ -5,19 +5,22 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <vector>
 
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/walk.h"
 
+#include "timing.h"
+
 namespace {
 
+namespace bench = strider::bench;
 namespace motion = strider::motion;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
 
-constexpr int run_count = 31;
-constexpr double run_seconds = 0.02;
+constexpr double run_seconds = std::chrono::duration<double>(bench::run_length).count();
 constexpr double frame_time = 1.0 / 60.0;    // frames 60 Hz apart, as a stream sends them
 constexpr double thesis_frames_per_s = 397.0;
 
@@ -52,12 +55,12 @@ int main() {
   std::size_t frames = 64;
   while (static_cast<double>(frames) / run(walker, frames) < run_seconds) frames *= 2;
   std::vector<double> rates;
-  for (int i = 0; i < run_count; ++i) rates.push_back(run(walker, frames));
-  std::sort(rates.begin(), rates.end());
-  const double median = rates[rates.size() / 2];
+  for (int i = 0; i < bench::run_count; ++i) rates.push_back(run(walker, frames));
+  const double median = bench::median(rates);
+  const auto [slowest, fastest] = std::minmax_element(rates.begin(), rates.end());
   std::printf("Walk::sample + forward_kinematics, Little humanoid (%zu joints), one thread: %.0f frames/s "
               "(median of %d runs of %zu frames; runs %.0f..%.0f)\n",
-              walker.skeleton->joint_count(), median, run_count, frames, rates.front(), rates.back());
+              walker.skeleton->joint_count(), median, bench::run_count, frames, *slowest, *fastest);
   std::printf("checksum %g\n", walker.checksum);
   std::printf("figure walk_frames_per_s %.0f frames/s\n", median);
   std::printf("figure walk_vs_thesis %.0f x\n", median / thesis_frames_per_s);

@@ -21,39 +21,25 @@
 #include "strider/motion/limb_ik.h"
 #include "strider/motion/pose.h"
 
+#include "kdl_arm.h"  // bench/
+
 namespace {
 
 namespace motion = strider::motion;
+using strider::bench::kdl_arm;
+using strider::bench::kdl_vector;
 constexpr double pi = std::numbers::pi;
 
 motion::LimbChain left_arm() {
   return motion::LimbChain::build(motion::little_humanoid(), motion::Limb::left_arm).value();
 }
 
-KDL::Vector kdl_vector(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 glm::dvec3 glm_vector(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
 
 glm::dquat glm_rotation(const KDL::Rotation& rotation) {
   glm::dquat q;
   rotation.GetQuaternion(q.x, q.y, q.z, q.w);
   return q;
-}
-
-// The arm from the chain parent's frame: the shoulder's centre, the shoulder's R = Rx * Ry * Rz as
-// three joints, the upper arm, the hinge, the forearm, the wrist as three joints.
-KDL::Chain kdl_arm(const motion::LimbChain& chain) {
-  const auto offsets = chain.skeleton().rest_offsets();
-  const KDL::Joint hinge(KDL::Vector::Zero(), kdl_vector(chain.hinge_axis()), KDL::Joint::RotAxis);
-  KDL::Chain arm;
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed), KDL::Frame(kdl_vector(offsets[chain.root_joint()]))));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotX)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotY)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame(kdl_vector(offsets[chain.middle_joint()]))));
-  arm.addSegment(KDL::Segment(hinge, KDL::Frame(kdl_vector(offsets[chain.end_joint()]))));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotX)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotY)));
-  arm.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ)));
-  return arm;
 }
 
 double uniform(std::mt19937& random, double lower, double upper) {
