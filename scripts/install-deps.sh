@@ -7,6 +7,7 @@ packages=(
   g++ cmake make
   libboost1.81-dev nlohmann-json3-dev libtinyxml2-dev libglm-dev catch2
   liborocos-kdl-dev  # benchmarks and cross-checks only: the peer we measure against
+  python3-jsonschema  # tests: proto/check_examples.py validates the protocol's examples
 )
 
 missing=()

@@ -47,3 +47,6 @@ add_executable(limb_ik_kdl_tests motion/limb_ik_kdl_test.cpp)
 target_link_libraries(limb_ik_kdl_tests PRIVATE strider_test_main strider::motion strider::warnings orocos_kdl::orocos_kdl)
 target_include_directories(limb_ik_kdl_tests PRIVATE "${PROJECT_SOURCE_DIR}/bench")
 catch_discover_tests(limb_ik_kdl_tests)
+
+# PROTOCOL.md's examples against the protocol's JSON Schemas (needs python3-jsonschema).
+add_test(NAME protocol_examples_match_schemas COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_examples.py)
