@@ -29,6 +29,13 @@ target_link_libraries(document_tests PRIVATE strider_test_main strider::document
 target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 catch_discover_tests(document_tests)
 
+find_package(Threads REQUIRED)
+add_executable(protocol_tests protocol/service_test.cpp)
+target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents
+  nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
+target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+catch_discover_tests(protocol_tests)
+
 # Replaces global operator new to count allocations, so it is a program of its own.
 add_executable(no_allocation_tests no_allocation_test.cpp)
 target_link_libraries(no_allocation_tests PRIVATE strider_test_main strider::motion strider::warnings)
@@ -50,3 +57,4 @@ catch_discover_tests(limb_ik_kdl_tests)
 
 # PROTOCOL.md's examples against the protocol's JSON Schemas (needs python3-jsonschema).
 add_test(NAME protocol_examples_match_schemas COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_examples.py)
+

@@ -1,0 +1,41 @@
+#pragma once
+// The humanoids a service knows, by name. Safe to use from any number of threads at once.
+
+#include <cstddef>
+#include <shared_mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "strider/motion/skeleton.h"
+
+namespace strider::protocol {
+
+enum class LoadOutcome { loaded, name_taken, full };
+
+class HumanoidRegistry {
+ public:
+  struct Entry {
+    std::string name;
+    motion::SharedSkeleton skeleton;
+  };
+
+  // Starts with the built-in Little humanoid, named "Little"; holds at most `capacity` humanoids
+  // (Little among them) at once.
+  explicit HumanoidRegistry(std::size_t capacity);
+
+  LoadOutcome load(std::string name, motion::SharedSkeleton skeleton);
+  // False when no humanoid has the name. Whoever still holds the skeleton keeps using it.
+  bool unload(std::string_view name);
+  // Nothing (a null pointer) when no humanoid has the name.
+  motion::SharedSkeleton find(std::string_view name) const;
+  // In the order they were loaded.
+  std::vector<Entry> list() const;
+
+ private:
+  mutable std::shared_mutex mutex_;
+  std::size_t capacity_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace strider::protocol

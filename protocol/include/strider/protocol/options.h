@@ -1,0 +1,28 @@
+#pragma once
+// What a service is configured with: its limits, its token and where it may load humanoid files from.
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace strider::protocol {
+
+// The limits a request must keep, as server.info reports them.
+struct Limits {
+  std::size_t max_message_bytes = 1u << 20;       // one request's text
+  std::size_t max_humanoid_xml_bytes = 4u << 20;  // humanoid.load's XML, inline or from a file
+  std::size_t max_humanoids = 64;                 // loaded at once, the built-in one included
+  std::size_t max_batch = 1024;                   // goals of one ik.solve
+  std::size_t max_frames_per_sample = 10000;      // frames of one gait.sample, motion.sample or export.bvh
+  double max_fps = 240.0;                         // frames per second
+  double max_seconds = 3600.0;                    // the latest time sampled, and a motion's duration
+};
+
+struct ServiceOptions {
+  Limits limits;
+  std::optional<std::string> token;                        // when set, humanoid.load and .unload need it
+  std::optional<std::filesystem::path> models_directory;   // the only place humanoid.load reads files from
+};
+
+}  // namespace strider::protocol

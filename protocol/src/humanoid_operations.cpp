@@ -1,0 +1,225 @@
+// server.info and the humanoid.* operations: what the service knows, and loading and unloading humanoids.
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+
+#include "fault.h"
+#include "motion_fields.h"
+#include "operations.h"
+#include "strider/motion/humanoid_xml.h"
+
+namespace strider::protocol {
+namespace {
+
+using motion::SharedSkeleton;
+using motion::Skeleton;
+
+constexpr std::size_t max_name_bytes = 64;
+
+Json limits_json(const Limits& limits) {
+  return {{"max_message_bytes", limits.max_message_bytes},
+          {"max_humanoid_xml_bytes", limits.max_humanoid_xml_bytes},
+          {"max_humanoids", limits.max_humanoids},
+          {"max_batch", limits.max_batch},
+          {"max_frames_per_sample", limits.max_frames_per_sample},
+          {"max_fps", limits.max_fps},
+          {"max_seconds", limits.max_seconds}};
+}
+
+Json summary_of(const std::string& name, const Skeleton& skeleton) {
+  return {{"name", name}, {"joints", skeleton.joint_count()}, {"height", skeleton.body_height()}};
+}
+
+Json axis_limits_json(const motion::JointLimits& limits) {
+  Json axes = Json::object();
+  for (int axis = 0; axis < 3; ++axis) {
+    if (const auto& range = limits.per_axis[axis]) axes[std::string(1, "xyz"[axis])] = {range->lower, range->upper};
+  }
+  return axes;
+}
+
+Json joints_json(const Skeleton& skeleton) {
+  Json joints = Json::array();
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    const int parent = skeleton.parents()[i];
+    joints.push_back({{"name", skeleton.joint_names()[i]},
+                      {"parent", parent == motion::no_parent ? Json() : Json(skeleton.joint_names()[parent])},
+                      {"centre", json_of(skeleton.rest_centres()[i])},
+                      {"limits", axis_limits_json(skeleton.limits()[i])}});
+  }
+  return joints;
+}
+
+// The limbs the skeleton has, by the library's naming rules.
+Json chains_json(const SharedSkeleton& skeleton) {
+  Json chains = Json::object();
+  for (const auto& [name, limb] : limb_names) {
+    const auto chain = motion::LimbChain::build(skeleton, limb);
+    if (!chain) continue;
+    const auto names = skeleton->joint_names();
+    const motion::LimbChain& c = chain.value();
+    chains[name] = {names[c.root_joint()], names[c.middle_joint()], names[c.end_joint()]};
+  }
+  return chains;
+}
+
+// Equal strings, compared in a time that does not tell where they differ.
+bool same_secret(std::string_view given, std::string_view secret) {
+  unsigned difference = given.size() == secret.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < std::min(given.size(), secret.size()); ++i) {
+    difference |= static_cast<unsigned>(given[i] ^ secret[i]);
+  }
+  return difference == 0;
+}
+
+void authorize(const Object& request, const ServiceOptions& options) {
+  const auto token = request.optional("token");
+  const std::string* given = token ? &token->string() : nullptr;  // a string, even where none is needed
+  if (!options.token) return;
+  if (!given) fail(ErrorCode::unauthorized, "this operation needs the server's token");
+  if (!same_secret(*given, *options.token)) fail(ErrorCode::unauthorized, "wrong token");
+}
+
+std::string new_name_of(const Field& field) {
+  const std::string& name = field.string();
+  const bool plain = std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+           c == '.';
+  });
+  if (name.empty() || name.size() > max_name_bytes || !plain) {
+    field.reject(joined("expected a name of 1 to ", std::to_string(max_name_bytes), " letters, digits, '_', '-' or '.'"));
+  }
+  return name;
+}
+
+motion::SignedAxis axis_of(const Field& field) {
+  motion::SignedAxis axis{};
+  if (!motion::parse_signed_axis(field.string(), axis)) field.reject("expected an axis: +x, -x, +y, -y, +z or -z");
+  return axis;
+}
+
+motion::FileFrame file_frame_of(const std::optional<Field>& field) {
+  motion::FileFrame frame = motion::FileFrame::hanim();
+  if (!field) return frame;
+  const Object fields = field->object({"up", "forward", "scale"});
+  if (const auto up = fields.optional("up")) frame.up = axis_of(*up);
+  if (const auto forward = fields.optional("forward")) frame.forward = axis_of(*forward);
+  if (const auto scale = fields.optional("scale")) {
+    frame.scale = scale->number();
+    if (!(frame.scale > 0.0)) scale->reject("expected a scale above 0");
+  }
+  if (!motion::is_valid(frame)) field->reject("up and forward must be perpendicular");
+  return frame;
+}
+
+void check_xml_size(std::size_t bytes, const Limits& limits) {
+  if (bytes > limits.max_humanoid_xml_bytes) {
+    fail(ErrorCode::limit_exceeded, joined("the humanoid XML has more than max_humanoid_xml_bytes (",
+                                           std::to_string(limits.max_humanoid_xml_bytes), ")"));
+  }
+}
+
+// The text of a file in the models directory, named by a bare file name.
+std::string model_file_text(const Field& field, const ServiceOptions& options) {
+  const std::string& name = field.string();
+  const std::filesystem::path path(name);
+  if (name.empty() || name.find_first_of(std::string_view("/\\\0", 3)) != std::string::npos ||
+      name.find("..") != std::string::npos || path.has_root_path()) {
+    field.reject("expected a bare file name in the models directory: no '/', '\\' or \"..\"");
+  }
+  if (!options.models_directory) fail(ErrorCode::not_found, "this server has no models directory");
+  const std::filesystem::path file = *options.models_directory / path;
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(file, error)) {
+    fail(ErrorCode::not_found, joined("no model file ", Json(name).dump()));
+  }
+  const auto size = std::filesystem::file_size(file, error);
+  if (error) fail(ErrorCode::not_found, joined("cannot read the model file ", Json(name).dump()));
+  check_xml_size(size, options.limits);
+  std::ifstream in(file, std::ios::binary);
+  std::string text(size, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (!in) fail(ErrorCode::not_found, joined("cannot read the model file ", Json(name).dump()));
+  return text;
+}
+
+// The humanoid of XML text; a defect in it is blamed on `field`, the request's "xml" or "file".
+SharedSkeleton skeleton_of(std::string_view xml, std::string_view source, const Field& field,
+                           const motion::FileFrame& frame) {
+  const auto raw = motion::read_humanoid_xml(xml, source, frame);
+  if (!raw) {
+    if (raw.error().kind == motion::ModelErrorKind::too_large) fail(ErrorCode::limit_exceeded, raw.error().message);
+    field.reject(raw.error().message);
+  }
+  auto skeleton = Skeleton::build(raw.value());
+  if (!skeleton) field.reject(skeleton.error().message);
+  return std::make_shared<const Skeleton>(std::move(skeleton).value());
+}
+
+}  // namespace
+
+Json server_info(const Field& request, Context& context) {
+  operation_fields(request, {});
+  Json names = Json::array();
+  for (const auto& entry : context.humanoids.list()) names.push_back(entry.name);
+  return {{"protocol", 1}, {"version", STRIDER_VERSION}, {"limits", limits_json(context.options.limits)},
+          {"humanoids", std::move(names)}};
+}
+
+Json humanoid_list(const Field& request, Context& context) {
+  operation_fields(request, {});
+  Json humanoids = Json::array();
+  for (const auto& entry : context.humanoids.list()) humanoids.push_back(summary_of(entry.name, *entry.skeleton));
+  return {{"humanoids", std::move(humanoids)}};
+}
+
+Json humanoid_describe(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  return {{"name", fields.required("humanoid").string()},
+          {"author", skeleton->author()},
+          {"height", skeleton->body_height()},
+          {"centre", json_of(skeleton->centre())},
+          {"joints", joints_json(*skeleton)},
+          {"chains", chains_json(skeleton)}};
+}
+
+Json humanoid_load(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"name", "xml", "file", "frame", "token"});
+  authorize(fields, context.options);
+  const std::string name = new_name_of(fields.required("name"));
+  const motion::FileFrame frame = file_frame_of(fields.optional("frame"));
+  SharedSkeleton skeleton;
+  if (const auto xml = fields.optional("xml")) {
+    fields.forbid({"file"}, "cannot come with \"xml\": give one of them");
+    check_xml_size(xml->string().size(), context.options.limits);
+    skeleton = skeleton_of(xml->string(), "xml", *xml, frame);
+  } else if (const auto file = fields.optional("file")) {
+    skeleton = skeleton_of(model_file_text(*file, context.options), file->string(), *file, frame);
+  } else {
+    throw Fault{ErrorCode::bad_request, "missing field \"xml\" (or \"file\")", "$.xml"};
+  }
+  switch (context.humanoids.load(name, skeleton)) {
+    case LoadOutcome::loaded: break;
+    case LoadOutcome::name_taken: fields.required("name").reject("a humanoid of this name is loaded already");
+    case LoadOutcome::full:
+      fail(ErrorCode::limit_exceeded, joined("max_humanoids (", std::to_string(context.options.limits.max_humanoids),
+                                             ") humanoids are loaded already"));
+  }
+  return summary_of(name, *skeleton);
+}
+
+Json humanoid_unload(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "token"});
+  authorize(fields, context.options);
+  const std::string& name = fields.required("humanoid").string();
+  if (!context.humanoids.unload(name)) fail(ErrorCode::not_found, joined("no humanoid named ", Json(name).dump()));
+  return {{"unloaded", name}};
+}
+
+}  // namespace strider::protocol

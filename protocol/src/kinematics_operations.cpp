@@ -1,0 +1,215 @@
+// pose.fk and ik.solve: forward kinematics of a pose, and the SRS limb solver.
+
+#include <array>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fault.h"
+#include "motion_fields.h"
+#include "operations.h"
+#include "strider/motion/joint_limits.h"
+#include "strider/motion/limb_ik.h"
+
+namespace strider::protocol {
+namespace {
+
+using motion::GoalKind;
+using motion::LimbChain;
+using motion::LimbGoal;
+using motion::Pose;
+using motion::SharedSkeleton;
+using motion::Skeleton;
+using motion::SwivelMode;
+
+// Picks the value named by a string field among `choices`, rejecting any other.
+template <class T, std::size_t N>
+T choice_of(const Field& field, const std::array<std::pair<const char*, T>, N>& choices) {
+  const std::string& name = field.string();
+  std::string names;
+  for (const auto& [choice, value] : choices) {
+    if (name == choice) return value;
+    names.append(names.empty() ? "" : ", ").append(Json(choice).dump());
+  }
+  field.reject(joined("expected one of ", names, "; got ", Json(name).dump()));
+}
+
+void read_euler(const Field& euler, const Skeleton& skeleton, const std::vector<bool>& rotated, Pose& pose) {
+  for (const auto& [name, angles] : euler.members()) {
+    const int joint = joint_of(skeleton, name, angles);
+    if (rotated[joint]) angles.reject("the joint is in \"rotations\" too");
+    pose.local_rotations[joint] = motion::rotation_from_euler(vector_of(angles));
+  }
+}
+
+// Sets the pose's root translation and local rotations from the fields "root" and "rotations", where
+// present; returns which joints it rotated.
+std::vector<bool> read_pose(const Object& fields, const Skeleton& skeleton, Pose& pose) {
+  if (const auto root = fields.optional("root")) pose.root_translation = vector_of(*root);
+  const auto rotations = fields.optional("rotations");
+  return rotations ? read_rotations(*rotations, skeleton, pose) : std::vector<bool>(skeleton.joint_count(), false);
+}
+
+LimbChain chain_of(const Field& field, const SharedSkeleton& skeleton) {
+  if (field.value().is_string()) {
+    auto chain = LimbChain::build(skeleton, choice_of(field, limb_names));
+    if (!chain) fail(ErrorCode::not_found, joined("the humanoid has no ", field.string(), ": ", chain.error()));
+    return std::move(chain).value();
+  }
+  constexpr std::array<const char*, 3> parts = {"root", "middle", "end"};
+  const Object joints = field.object({parts[0], parts[1], parts[2]});
+  std::array<std::string, 3> names;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const Field name = joints.required(parts[i]);
+    names[i] = name.string();
+    joint_of(*skeleton, names[i], name);
+  }
+  auto chain = LimbChain::build(skeleton, names[0], names[1], names[2]);
+  if (!chain) field.reject(chain.error());
+  return std::move(chain).value();
+}
+
+LimbGoal goal_of(const Field& field) {
+  constexpr std::array<std::pair<const char*, GoalKind>, 3> kinds = {{
+      {"position", GoalKind::position}, {"pose", GoalKind::pose}, {"aim", GoalKind::aim}}};
+  constexpr std::array<std::pair<const char*, motion::GoalFrame>, 2> frames = {{
+      {"world", motion::GoalFrame::world}, {"chain_parent", motion::GoalFrame::chain_parent}}};
+  const Object fields = field.object({"kind", "frame", "position", "orientation", "axis", "target"});
+  LimbGoal goal;
+  goal.kind = choice_of(fields.required("kind"), kinds);
+  if (const auto frame = fields.optional("frame")) goal.frame = choice_of(*frame, frames);
+  goal.position = vector_of(fields.required("position"));
+  if (goal.kind == GoalKind::pose) {
+    goal.orientation = rotation_of(fields.required("orientation"));
+  } else {
+    fields.forbid({"orientation"}, "is only for pose goals");
+  }
+  if (goal.kind == GoalKind::aim) {
+    goal.aim_axis = vector_of(fields.required("axis"));
+    goal.aim_target = vector_of(fields.required("target"));
+  } else {
+    fields.forbid({"axis", "target"}, "is only for aim goals");
+  }
+  return goal;
+}
+
+motion::SwivelChoice swivel_of(const Field& field) {
+  constexpr std::array<std::pair<const char*, SwivelMode>, 4> modes = {{
+      {"automatic", SwivelMode::automatic}, {"angle", SwivelMode::angle}, {"pole", SwivelMode::pole},
+      {"closest", SwivelMode::closest}}};
+  const Object fields = field.object({"mode", "angle", "pole"});
+  motion::SwivelChoice swivel;
+  swivel.mode = choice_of(fields.required("mode"), modes);
+  switch (swivel.mode) {
+    case SwivelMode::automatic: fields.forbid({"angle", "pole"}, "is not for the automatic swivel"); break;
+    case SwivelMode::angle:
+      swivel.angle = fields.required("angle").number();
+      fields.forbid({"pole"}, "is only for the pole swivel");
+      break;
+    case SwivelMode::closest:
+      swivel.angle = fields.number_or("angle", 0.0);
+      fields.forbid({"pole"}, "is only for the pole swivel");
+      break;
+    case SwivelMode::pole:
+      swivel.pole = vector_of(fields.required("pole"));
+      fields.forbid({"angle"}, "is not for the pole swivel");
+      break;
+  }
+  return swivel;
+}
+
+motion::LimbOptions limb_options_of(const Object& request) {
+  motion::LimbOptions options;
+  if (const auto swivel = request.optional("swivel")) options.swivel = swivel_of(*swivel);
+  const auto field = request.optional("options");
+  if (field) {
+    const Object fields = field->object({"limits", "soften", "weight"});
+    options.enforce_limits = fields.boolean_or("limits", true);
+    options.soften = fields.number_or("soften", 0.0);
+    if (!(options.soften >= 0.0)) fields.required("soften").reject("expected a distance of 0 or more");
+    options.weight = fields.number_or("weight", 1.0);
+    if (!(options.weight >= 0.0 && options.weight <= 1.0)) fields.required("weight").reject("expected a weight in [0, 1]");
+  }
+  options.report_feasible_arcs = options.enforce_limits;
+  return options;
+}
+
+Json solution_json(const LimbChain& chain, const motion::LimbRotations& rotations, const motion::LimbSolution& solution) {
+  const auto names = chain.skeleton().joint_names();
+  Json result = {{"rotations",
+                  {{names[chain.root_joint()], json_of(rotations.root)},
+                   {names[chain.middle_joint()], json_of(rotations.middle)},
+                   {names[chain.end_joint()], json_of(rotations.end)}}},
+                 {"reached", solution.reached},
+                 {"limits_met", solution.limits_met},
+                 {"residual", solution.residual},
+                 {"orientation_residual", solution.orientation_residual},
+                 {"swivel", solution.swivel},
+                 {"hinge_angle", solution.hinge_angle}};
+  if (const auto arcs = solution.feasible_arcs()) {
+    Json list = Json::array();
+    for (const motion::SwivelArc& arc : std::span(arcs->arcs).first(arcs->count)) list.push_back({arc.start, arc.end});
+    result["feasible_arcs"] = std::move(list);
+  }
+  return result;
+}
+
+}  // namespace
+
+Json pose_fk(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "root", "rotations", "euler"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  Pose pose(*skeleton);
+  const std::vector<bool> rotated = read_pose(fields, *skeleton, pose);
+  if (const auto euler = fields.optional("euler")) read_euler(*euler, *skeleton, rotated, pose);
+  motion::WorldPose world(*skeleton);
+  motion::forward_kinematics(*skeleton, pose, world);
+  Json positions = Json::object();
+  Json orientations = Json::object();
+  for (std::size_t i = 0; i < skeleton->joint_count(); ++i) {
+    const std::string& name = skeleton->joint_names()[i];
+    positions[name] = json_of(world.positions[i]);
+    orientations[name] = json_of(world.orientations[i]);
+  }
+  return {{"positions", std::move(positions)}, {"orientations", std::move(orientations)}};
+}
+
+Json ik_solve(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "chain", "goal", "goals", "swivel", "options", "pose"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  const LimbChain chain = chain_of(fields.required("chain"), skeleton);
+  const auto batch = fields.optional("goals");
+  std::vector<Field> goal_fields;
+  if (batch) {
+    fields.forbid({"goal"}, "cannot come with \"goals\": give one of them");
+    goal_fields = batch->elements();
+    if (goal_fields.size() > context.options.limits.max_batch) {
+      fail(ErrorCode::limit_exceeded, joined("a batch of ", std::to_string(goal_fields.size()), " goals, more than max_batch (",
+                                             std::to_string(context.options.limits.max_batch), ")"));
+    }
+  } else {
+    goal_fields.push_back(fields.required("goal"));
+  }
+  std::vector<LimbGoal> goals;
+  goals.reserve(goal_fields.size());
+  for (const Field& goal : goal_fields) goals.push_back(goal_of(goal));
+  const motion::LimbOptions options = limb_options_of(fields);
+  Pose pose(*skeleton);  // the input pose
+  if (const auto input = fields.optional("pose")) read_pose(input->object({"root", "rotations"}), *skeleton, pose);
+
+  std::vector<motion::LimbRotations> rotations(goals.size());
+  std::vector<motion::LimbSolution> solutions(goals.size());
+  chain.solve_batch(goals, options, pose, rotations, solutions);
+  Json results = Json::array();
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    if (solutions[i].status == motion::LimbStatus::invalid_goal) {
+      goal_fields[i].reject("a degenerate goal: an aim needs a non-zero axis and a target away from the position");
+    }
+    results.push_back(solution_json(chain, rotations[i], solutions[i]));
+  }
+  if (batch) return {{"solutions", std::move(results)}};
+  return {{"solution", std::move(results[0])}};
+}
+
+}  // namespace strider::protocol

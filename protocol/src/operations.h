@@ -1,0 +1,36 @@
+#pragma once
+// The protocol's operations. Each reads its request's fields, calls the motion library and returns
+// its result object; a fault is thrown (fault.h) and becomes the error reply.
+
+#include <initializer_list>
+#include <string_view>
+
+#include "fields.h"
+#include "strider/protocol/humanoid_registry.h"
+#include "strider/protocol/options.h"
+
+namespace strider::protocol {
+
+// What operations share: the configuration, and the humanoids (the only state that changes).
+struct Context {
+  const ServiceOptions& options;
+  HumanoidRegistry& humanoids;
+};
+
+using Operation = Json (*)(const Field& request, Context& context);
+
+// The request's object, whose members may be the envelope's ("id", "op") and `names`.
+Object operation_fields(const Field& request, std::initializer_list<std::string_view> names);
+
+Json server_info(const Field& request, Context& context);
+Json humanoid_list(const Field& request, Context& context);
+Json humanoid_describe(const Field& request, Context& context);
+Json humanoid_load(const Field& request, Context& context);
+Json humanoid_unload(const Field& request, Context& context);
+Json pose_fk(const Field& request, Context& context);
+Json ik_solve(const Field& request, Context& context);
+Json gait_sample(const Field& request, Context& context);
+Json motion_sample(const Field& request, Context& context);
+Json export_bvh(const Field& request, Context& context);
+
+}  // namespace strider::protocol

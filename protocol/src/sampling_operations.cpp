@@ -1,0 +1,236 @@
+// gait.sample, motion.sample and export.bvh: a walk's or a motion document's poses at evenly spaced
+// times, as frames of JSON or as BVH text.
+
+#include <cmath>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fault.h"
+#include "motion_fields.h"
+#include "operations.h"
+#include "strider/documents/motion_document.h"
+#include "strider/motion/bvh.h"
+#include "strider/motion/gait_parameters.h"
+#include "strider/motion/keyframed_motion.h"
+#include "strider/motion/walk.h"
+
+namespace strider::protocol {
+namespace {
+
+using motion::KeyframedMotion;
+using motion::Pose;
+using motion::SharedSkeleton;
+using motion::Skeleton;
+using motion::Walk;
+
+// Frame counts are floor(span * fps) + 1; the slack keeps a span such as 0.3 - 0.1 s at 10 fps from
+// losing its last frame to rounding.
+constexpr double frame_slack = 1e-9;
+
+// The sample times from, from + 1/fps, ..., `count` of them.
+struct Times {
+  double from = 0.0;
+  double fps = 0.0;
+  std::size_t count = 0;
+
+  double at(std::size_t frame) const { return from + static_cast<double>(frame) / fps; }
+};
+
+std::string number_text(double value) { return Json(value).dump(); }
+
+// A time of a walk, which may be before 0: with from_standing the humanoid stands until then.
+double time_of(const Field& field, const Limits& limits) {
+  const double time = field.number();
+  if (std::abs(time) > limits.max_seconds) {
+    fail(ErrorCode::limit_exceeded, joined(field.path(), ": ", number_text(time), " s is further from 0 than max_seconds (",
+                                           number_text(limits.max_seconds), ")"));
+  }
+  return time;
+}
+
+Times times_of(const Object& fields, double from, double span, const Limits& limits) {
+  const Field fps_field = fields.required("fps");
+  const double fps = fps_field.number();
+  if (!(fps > 0.0)) fps_field.reject("expected frames per second above 0");
+  if (fps > limits.max_fps) {
+    fail(ErrorCode::limit_exceeded, joined(number_text(fps), " fps is more than max_fps (", number_text(limits.max_fps), ")"));
+  }
+  const double frames = std::floor(span * fps + frame_slack) + 1.0;
+  if (frames > static_cast<double>(limits.max_frames_per_sample)) {
+    fail(ErrorCode::limit_exceeded, joined(number_text(frames), " frames are more than max_frames_per_sample (",
+                                           std::to_string(limits.max_frames_per_sample), ")"));
+  }
+  return {from, fps, static_cast<std::size_t>(frames)};
+}
+
+// A walk's times, from its fields "from", "to" and "fps".
+Times walk_times_of(const Object& fields, const Limits& limits) {
+  const auto from_field = fields.optional("from");
+  const double from = from_field ? time_of(*from_field, limits) : 0.0;
+  const Field to_field = fields.required("to");
+  const double to = time_of(to_field, limits);
+  if (!(to >= from)) to_field.reject("expected a time no earlier than \"from\"");
+  return times_of(fields, from, to - from, limits);
+}
+
+motion::GaitParameters gait_parameters_of(const Field& field) {
+  const Object fields = field.object({"velocity", "step_length", "step_frequency", "double_support_time",
+                                      "pelvic_rotation", "pelvic_tilt", "lateral_displacement", "stance_knee_flexion",
+                                      "arm_swing"});
+  const auto given = [&fields](std::string_view name) -> std::optional<double> {
+    const auto value = fields.optional(name);
+    return value ? std::optional(value->number()) : std::nullopt;
+  };
+  motion::GaitParameters gait;
+  gait.velocity = given("velocity");
+  gait.step_length = given("step_length");
+  gait.step_frequency = given("step_frequency");
+  gait.double_support_time = given("double_support_time");
+  gait.lateral_displacement = given("lateral_displacement");
+  gait.pelvic_rotation = fields.number_or("pelvic_rotation", gait.pelvic_rotation);
+  gait.pelvic_tilt = fields.number_or("pelvic_tilt", gait.pelvic_tilt);
+  gait.stance_knee_flexion = fields.number_or("stance_knee_flexion", gait.stance_knee_flexion);
+  gait.arm_swing = fields.number_or("arm_swing", gait.arm_swing);
+  return gait;
+}
+
+// The walk of the fields "gait", "from_standing" and "stop_after"; a gait the library rejects is
+// blamed on "gait" as a whole, the relations between its values being at fault.
+Walk walk_of(const Object& fields, const SharedSkeleton& skeleton, const Limits& limits) {
+  const auto gait_field = fields.optional("gait");
+  const auto gait = motion::resolve_gait(gait_field ? gait_parameters_of(*gait_field) : motion::GaitParameters{},
+                                         skeleton->body_height());
+  if (!gait) throw Fault{ErrorCode::bad_request, gait.error().message, "$.gait"};
+  motion::WalkEnds ends;
+  ends.from_standing = fields.boolean_or("from_standing", false);
+  if (const auto stop_after = fields.optional("stop_after")) ends.stop_after = time_of(*stop_after, limits);
+  auto walk = Walk::build(skeleton, gait.value(), std::nullopt, ends);
+  if (!walk) throw Fault{ErrorCode::bad_request, walk.error(), "$.gait"};
+  return std::move(walk).value();
+}
+
+// The motion of a document in the request; its defects are reported at their paths within it.
+KeyframedMotion motion_of(const Field& document, const SharedSkeleton& skeleton, const Limits& limits) {
+  if (!document.value().is_object()) document.reject(joined("expected a motion document, got ", described(document.value())));
+  auto spec = documents::read_motion_document(document.value().dump(), *skeleton);
+  if (!spec) {
+    const std::string& path = spec.error().path;  // "$..." within the document
+    throw Fault{ErrorCode::bad_request, spec.error().message, joined(document.path(), std::string_view(path).substr(1))};
+  }
+  if (spec.value().duration > limits.max_seconds) {
+    fail(ErrorCode::limit_exceeded, joined(document.path(), ".duration: ", number_text(spec.value().duration),
+                                           " s is longer than max_seconds (", number_text(limits.max_seconds), ")"));
+  }
+  auto motion = KeyframedMotion::build(skeleton, std::move(spec).value());
+  if (!motion) document.reject(motion.error());
+  return std::move(motion).value();
+}
+
+template <class Motion>
+std::vector<Pose> poses_of(const Motion& motion, const Times& times) {
+  std::vector<Pose> poses;
+  poses.reserve(times.count);
+  for (std::size_t frame = 0; frame < times.count; ++frame) {
+    motion.sample(times.at(frame), poses.emplace_back(motion.skeleton()));
+  }
+  return poses;
+}
+
+Json joints_json(const Skeleton& skeleton) {
+  Json names = Json::array();
+  for (const std::string& name : skeleton.joint_names()) names.push_back(name);
+  return names;
+}
+
+Json frames_json(const Skeleton& skeleton, std::span<const Pose> poses, const Times& times, bool with_positions) {
+  Json frames = Json::array();
+  motion::WorldPose world(skeleton);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    Json rotations = Json::array();
+    for (const glm::dquat& rotation : poses[i].local_rotations) rotations.push_back(json_of(rotation));
+    Json frame = {{"time", times.at(i)}, {"root", json_of(poses[i].root_translation)}, {"rotations", std::move(rotations)}};
+    if (with_positions) {
+      motion::forward_kinematics(skeleton, poses[i], world);
+      Json positions = Json::array();
+      for (const glm::dvec3& position : world.positions) positions.push_back(json_of(position));
+      frame["positions"] = std::move(positions);
+    }
+    frames.push_back(std::move(frame));
+  }
+  return frames;
+}
+
+Json gait_json(const motion::ResolvedGait& gait) {
+  return {{"velocity", gait.velocity},
+          {"step_length", gait.step_length},
+          {"step_frequency", gait.step_frequency},
+          {"double_support_time", gait.double_support_time},
+          {"cycle_time", gait.cycle_time},
+          {"step_time", gait.step_time},
+          {"stance_time", gait.stance_time},
+          {"swing_time", gait.swing_time},
+          {"double_support_fraction", gait.double_support_fraction},
+          {"pelvic_rotation", gait.pelvic_rotation},
+          {"pelvic_tilt", gait.pelvic_tilt},
+          {"lateral_displacement", gait.lateral_displacement},
+          {"stance_knee_flexion", gait.stance_knee_flexion},
+          {"arm_swing", gait.arm_swing}};
+}
+
+}  // namespace
+
+Json gait_sample(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "gait", "from", "to", "fps", "from_standing", "stop_after",
+                                                   "positions"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  const Times times = walk_times_of(fields, context.options.limits);
+  const bool with_positions = fields.boolean_or("positions", false);
+  const Walk walk = walk_of(fields, skeleton, context.options.limits);
+  const std::vector<Pose> poses = poses_of(walk, times);
+  return {{"gait", gait_json(walk.gait())},
+          {"joints", joints_json(*skeleton)},
+          {"frames", frames_json(*skeleton, poses, times, with_positions)}};
+}
+
+Json motion_sample(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "motion", "fps", "positions"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  const bool with_positions = fields.boolean_or("positions", false);
+  const KeyframedMotion motion = motion_of(fields.required("motion"), skeleton, context.options.limits);
+  const Times times = times_of(fields, 0.0, motion.duration(), context.options.limits);
+  const std::vector<Pose> poses = poses_of(motion, times);
+  return {{"duration", motion.duration()},
+          {"joints", joints_json(*skeleton)},
+          {"frames", frames_json(*skeleton, poses, times, with_positions)}};
+}
+
+Json export_bvh(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "motion", "fps", "gait", "from", "to", "from_standing",
+                                                   "stop_after"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  const Limits& limits = context.options.limits;
+  std::vector<Pose> poses;
+  double fps = 0.0;
+  if (const auto document = fields.optional("motion")) {
+    fields.forbid({"gait", "from", "to", "from_standing", "stop_after"}, "is for walks, not with \"motion\"");
+    const KeyframedMotion motion = motion_of(*document, skeleton, limits);
+    const Times times = times_of(fields, 0.0, motion.duration(), limits);
+    poses = poses_of(motion, times);
+    fps = times.fps;
+  } else {
+    const Times times = walk_times_of(fields, limits);
+    poses = poses_of(walk_of(fields, skeleton, limits), times);
+    fps = times.fps;
+  }
+  try {
+    return {{"bvh", motion::write_bvh(*skeleton, poses, 1.0 / fps)}, {"frames", poses.size()}};
+  } catch (const std::invalid_argument& error) {
+    fields.required("humanoid").reject(error.what());  // a joint name BVH cannot hold
+  }
+}
+
+}  // namespace strider::protocol

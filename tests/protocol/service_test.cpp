@@ -1,0 +1,730 @@
+#include "strider/protocol/service.h"
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "strider/documents/motion_document.h"
+#include "strider/motion/default_humanoid.h"
+#include "strider/motion/joint_limits.h"
+#include "strider/motion/keyframed_motion.h"
+
+using namespace strider::protocol;
+using namespace strider::motion;
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+using json = nlohmann::json;
+
+namespace {
+
+json call_text(Service& service, const std::string& text) {
+  const std::string reply = service.handle(text);
+  INFO(reply);
+  REQUIRE(reply.back() == '}');
+  return json::parse(reply);
+}
+
+json call(Service& service, const json& request) { return call_text(service, request.dump()); }
+
+json result_of(Service& service, const json& request) {
+  const json reply = call(service, request);
+  INFO(reply.dump());
+  REQUIRE(reply.at("ok") == true);
+  return reply.at("result");
+}
+
+json error_of(Service& service, const json& request) {
+  const json reply = call(service, request);
+  INFO(reply.dump());
+  REQUIRE(reply.at("ok") == false);
+  return reply.at("error");
+}
+
+void check_error(const json& error, const std::string& code, const std::string& field = "") {
+  INFO(error.dump());
+  CHECK(error.at("code") == code);
+  CHECK(error.at("message").is_string());
+  if (field.empty()) {
+    CHECK_FALSE(error.contains("field"));
+  } else {
+    CHECK(error.value("field", "") == field);
+  }
+}
+
+void check_near(const json& actual, const glm::dvec3& expected, double tolerance = 1e-9) {
+  REQUIRE(actual.size() == 3);
+  for (int i = 0; i < 3; ++i) CHECK(std::abs(actual[i].get<double>() - expected[i]) <= tolerance);
+}
+
+std::string models_file(const std::string& name) {
+  std::ifstream file(std::string(STRIDER_MODELS_DIR) + "/" + name, std::ios::binary);
+  REQUIRE(file);
+  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+
+const json little_frame = {{"up", "-z"}, {"forward", "+x"}};
+
+json load_copy(const std::string& name) {
+  return {{"op", "humanoid.load"}, {"name", name}, {"xml", std::string(little_humanoid_xml())}, {"frame", little_frame}};
+}
+
+json walk_request(const std::string& op) {
+  return {{"op", op}, {"humanoid", "Little"}, {"from", 0}, {"to", 1}, {"fps", 30}};
+}
+
+// The Little humanoid's left arm turned to a pose within its limits: every limited axis at the middle
+// of its range.
+json left_arm_rotations() {
+  const Skeleton& little = *little_humanoid();
+  json rotations = json::object();
+  for (const char* name : {"l_shoulder", "l_elbow"}) {
+    const JointLimits& limits = little.limits()[*little.find_joint(name)];
+    glm::dvec3 euler(0.0);
+    for (int axis = 0; axis < 3; ++axis) {
+      if (const auto& range = limits.per_axis[axis]) euler[axis] = 0.5 * (range->lower + range->upper);
+    }
+    const glm::dquat q = rotation_from_euler(euler);
+    rotations[name] = {q.w, q.x, q.y, q.z};
+  }
+  return rotations;
+}
+
+glm::dvec3 vector_of(const json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
+
+}  // namespace
+
+TEST_CASE("server.info reports the protocol, the version, the limits and the humanoids", "[protocol]") {
+  Service service;
+  const json result = result_of(service, {{"op", "server.info"}});
+  CHECK(result.at("protocol") == 1);
+  CHECK(result.at("version") == "0.1.0");
+  const json& limits = result.at("limits");
+  CHECK(limits.at("max_message_bytes") == 1048576);
+  CHECK(limits.at("max_humanoid_xml_bytes") == 4194304);
+  CHECK(limits.at("max_humanoids") == 64);
+  CHECK(limits.at("max_batch") == 1024);
+  CHECK(limits.at("max_frames_per_sample") == 10000);
+  CHECK(limits.at("max_fps") == 240);
+  CHECK(limits.at("max_seconds") == 3600);
+  CHECK(limits.size() == 7);
+  CHECK(result.at("humanoids") == json::array({"Little"}));
+}
+
+TEST_CASE("humanoid.list and humanoid.describe show the Little humanoid", "[protocol]") {
+  Service service;
+  const Skeleton& little = *little_humanoid();
+  const json list = result_of(service, {{"op", "humanoid.list"}}).at("humanoids");
+  REQUIRE(list.size() == 1);
+  CHECK(list[0].at("name") == "Little");
+  CHECK(list[0].at("joints") == 25);
+  CHECK(list[0].at("height").get<double>() == Approx(7.3858).margin(1e-4));
+
+  const json description = result_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Little"}});
+  CHECK(description.at("name") == "Little");
+  CHECK(description.at("author") == "Aydemir Memisoglu");
+  CHECK(description.at("height").get<double>() == little.body_height());
+  const json& joints = description.at("joints");
+  REQUIRE(joints.size() == little.joint_count());
+  CHECK(joints[0].at("name") == "HumanoidRoot");
+  CHECK(joints[0].at("parent").is_null());
+  CHECK(joints[0].at("limits") == json::object());
+  for (std::size_t i = 0; i < little.joint_count(); ++i) {
+    CHECK(joints[i].at("name") == little.joint_names()[i]);
+    check_near(joints[i].at("centre"), little.rest_centres()[i], 0.0);
+  }
+  const json& knee = joints[*little.find_joint("l_knee")];
+  CHECK(knee.at("parent") == "l_hip");
+  REQUIRE(knee.at("limits").size() == 1);
+  const json& hip_limits = joints[*little.find_joint("l_hip")].at("limits");
+  CHECK(hip_limits.size() == 3);
+  const auto& hip_x = little.limits()[*little.find_joint("l_hip")].per_axis[0];
+  CHECK(hip_limits.at("x") == json::array({hip_x->lower, hip_x->upper}));
+  const json& chains = description.at("chains");
+  CHECK(chains.size() == 4);
+  CHECK(chains.at("left_arm") == json::array({"l_shoulder", "l_elbow", "l_wrist"}));
+  CHECK(chains.at("right_leg") == json::array({"r_hip", "r_knee", "r_ankle"}));
+}
+
+TEST_CASE("humanoid.load of XML text, then describe and unload", "[protocol]") {
+  Service service;
+  const json loaded = result_of(service, load_copy("Copy"));
+  CHECK(loaded.at("name") == "Copy");
+  CHECK(loaded.at("joints") == 25);
+  CHECK(loaded.at("height").get<double>() == Approx(little_humanoid()->body_height()).margin(1e-12));
+  CHECK(result_of(service, {{"op", "server.info"}}).at("humanoids") == json::array({"Little", "Copy"}));
+  const json description = result_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Copy"}});
+  CHECK(description.at("name") == "Copy");
+  CHECK(description.at("joints").size() == 25);
+
+  check_error(error_of(service, load_copy("Copy")), "bad_request", "$.name");
+  CHECK(result_of(service, {{"op", "humanoid.unload"}, {"humanoid", "Copy"}}) == json({{"unloaded", "Copy"}}));
+  check_error(error_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Copy"}}), "not_found");
+  check_error(error_of(service, {{"op", "humanoid.unload"}, {"humanoid", "Copy"}}), "not_found");
+}
+
+TEST_CASE("humanoid.load rejects defects, bad frames and too much", "[protocol]") {
+  SECTION("a model defect, with the loader's message") {
+    Service service;
+    const json error = error_of(service, {{"op", "humanoid.load"}, {"name", "Bad"}, {"xml", "<Humanoid><Bogus/></Humanoid>"}});
+    check_error(error, "bad_request", "$.xml");
+    CHECK_THAT(error.at("message").get<std::string>(), StartsWith("xml:1:"));
+  }
+  SECTION("neither xml nor file, or both") {
+    Service service;
+    check_error(error_of(service, {{"op", "humanoid.load"}, {"name", "X"}}), "bad_request", "$.xml");
+    json both = load_copy("X");
+    both["file"] = "little.xml";
+    check_error(error_of(service, both), "bad_request", "$.file");
+  }
+  SECTION("a frame whose axes are not perpendicular, or an unknown axis") {
+    Service service;
+    json request = load_copy("X");
+    request["frame"] = {{"up", "+z"}, {"forward", "-z"}};
+    check_error(error_of(service, request), "bad_request", "$.frame");
+    request["frame"] = {{"up", "up"}};
+    check_error(error_of(service, request), "bad_request", "$.frame.up");
+    request["frame"] = {{"scale", 0}};
+    check_error(error_of(service, request), "bad_request", "$.frame.scale");
+  }
+  SECTION("a bad name") {
+    Service service;
+    check_error(error_of(service, load_copy("")), "bad_request", "$.name");
+    check_error(error_of(service, load_copy("a b")), "bad_request", "$.name");
+  }
+  SECTION("too many humanoids") {
+    ServiceOptions options;
+    options.limits.max_humanoids = 2;
+    Service service(options);
+    result_of(service, load_copy("Second"));
+    check_error(error_of(service, load_copy("Third")), "limit_exceeded");
+  }
+  SECTION("XML over max_humanoid_xml_bytes") {
+    ServiceOptions options;
+    options.limits.max_humanoid_xml_bytes = 1000;
+    Service service(options);
+    check_error(error_of(service, load_copy("Big")), "limit_exceeded");
+  }
+}
+
+TEST_CASE("humanoid.load reads bare file names in the models directory only", "[protocol]") {
+  ServiceOptions options;
+  options.models_directory = STRIDER_MODELS_DIR;
+  Service service(options);
+  const json request = {{"op", "humanoid.load"}, {"name", "FromFile"}, {"file", "little.xml"}, {"frame", little_frame}};
+  const json loaded = result_of(service, request);
+  CHECK(loaded.at("joints") == 25);
+  CHECK(loaded.at("height").get<double>() == little_humanoid()->body_height());
+
+  for (const char* escape : {"../models/little.xml", "/etc/passwd", "..", "sub/little.xml", "a\\b.xml", ""}) {
+    json escaping = request;
+    escaping["name"] = "Escape";
+    escaping["file"] = escape;
+    INFO(escape);
+    check_error(error_of(service, escaping), "bad_request", "$.file");
+  }
+  json missing = request;
+  missing["name"] = "Missing";
+  missing["file"] = "no-such-model.xml";
+  check_error(error_of(service, missing), "not_found");
+
+  Service without_directory;
+  check_error(error_of(without_directory, request), "not_found");
+}
+
+TEST_CASE("loading and unloading need the token when one is configured", "[protocol]") {
+  ServiceOptions options;
+  options.token = "s3cret";
+  Service service(options);
+  json request = load_copy("Guarded");
+  check_error(error_of(service, request), "unauthorized");
+  request["token"] = "s3cre";
+  check_error(error_of(service, request), "unauthorized");
+  request["token"] = "s3cret";
+  result_of(service, request);
+  json unload = {{"op", "humanoid.unload"}, {"humanoid", "Guarded"}};
+  check_error(error_of(service, unload), "unauthorized");
+  unload["token"] = "s3cret";
+  CHECK(result_of(service, unload).at("unloaded") == "Guarded");
+  // Reading needs no token.
+  result_of(service, {{"op", "humanoid.list"}});
+}
+
+TEST_CASE("pose.fk of the rest pose gives the rest centres", "[protocol]") {
+  Service service;
+  const Skeleton& little = *little_humanoid();
+  const json result = result_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}});
+  const json& positions = result.at("positions");
+  const json& orientations = result.at("orientations");
+  REQUIRE(positions.size() == little.joint_count());
+  for (std::size_t i = 0; i < little.joint_count(); ++i) {
+    const std::string& name = little.joint_names()[i];
+    check_near(positions.at(name), little.rest_centres()[i], 1e-12);
+    CHECK(orientations.at(name) == json::array({1.0, 0.0, 0.0, 0.0}));
+  }
+}
+
+TEST_CASE("pose.fk applies the root translation, quaternions and Euler angles", "[protocol]") {
+  Service service;
+  const Skeleton& little = *little_humanoid();
+  const json result = result_of(service, {{"op", "pose.fk"},
+                                          {"humanoid", "Little"},
+                                          {"root", {0.5, 0.0, -1.0}},
+                                          {"rotations", {{"l_shoulder", {0.0, 1.0, 0.0, 0.0}}}},
+                                          {"euler", {{"l_elbow", {0.0, 0.3, 0.0}}}}});
+  Pose pose(little);
+  pose.root_translation = {0.5, 0.0, -1.0};
+  pose.local_rotations[*little.find_joint("l_shoulder")] = glm::dquat(0.0, 1.0, 0.0, 0.0);
+  pose.local_rotations[*little.find_joint("l_elbow")] = rotation_from_euler({0.0, 0.3, 0.0});
+  WorldPose world(little);
+  forward_kinematics(little, pose, world);
+  for (std::size_t i = 0; i < little.joint_count(); ++i) {
+    check_near(result.at("positions").at(little.joint_names()[i]), world.positions[i], 1e-12);
+  }
+
+  SECTION("a joint in both rotations and euler") {
+    check_error(error_of(service, {{"op", "pose.fk"},
+                                   {"humanoid", "Little"},
+                                   {"rotations", {{"l_elbow", {1, 0, 0, 0}}}},
+                                   {"euler", {{"l_elbow", {0, 0, 0}}}}}),
+                "bad_request", "$.euler.l_elbow");
+  }
+  SECTION("a rotation that is not unit") {
+    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"rotations", {{"l_elbow", {1, 0.01, 0, 0}}}}}),
+                "bad_request", "$.rotations.l_elbow");
+  }
+  SECTION("a joint the humanoid lacks") {
+    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"euler", {{"l_tail", {0, 0, 0}}}}}),
+                "not_found");
+  }
+}
+
+TEST_CASE("ik.solve reaches a goal made by forward kinematics", "[protocol]") {
+  Service service;
+  const json arm = left_arm_rotations();
+  const json posed = result_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"rotations", arm}});
+  const glm::dvec3 wrist = vector_of(posed.at("positions").at("l_wrist"));
+
+  const json result = result_of(service, {{"op", "ik.solve"},
+                                          {"humanoid", "Little"},
+                                          {"chain", "left_arm"},
+                                          {"goal", {{"kind", "position"}, {"position", {wrist.x, wrist.y, wrist.z}}}}});
+  const json& solution = result.at("solution");
+  CHECK(solution.at("reached") == true);
+  CHECK(solution.at("limits_met") == true);
+  CHECK(solution.at("residual").get<double>() < 1e-6);
+  CHECK(solution.at("orientation_residual") == 0.0);
+  CHECK(solution.at("feasible_arcs").is_array());
+  CHECK(solution.at("feasible_arcs").size() >= 1);
+  const json& rotations = solution.at("rotations");
+  REQUIRE(rotations.size() == 3);
+  const json solved = result_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"rotations", rotations}});
+  check_near(solved.at("positions").at("l_wrist"), wrist, 1e-6);
+
+  SECTION("the same chain named by its joints") {
+    const json by_joints =
+        result_of(service, {{"op", "ik.solve"},
+                            {"humanoid", "Little"},
+                            {"chain", {{"root", "l_shoulder"}, {"middle", "l_elbow"}, {"end", "l_wrist"}}},
+                            {"goal", {{"kind", "position"}, {"position", {wrist.x, wrist.y, wrist.z}}}}});
+    CHECK(by_joints.at("solution") == solution);
+  }
+}
+
+TEST_CASE("ik.solve answers an unreachable goal with reached false", "[protocol]") {
+  Service service;
+  const json result = result_of(service, {{"op", "ik.solve"},
+                                          {"humanoid", "Little"},
+                                          {"chain", "right_arm"},
+                                          {"goal", {{"kind", "position"}, {"position", {0, 50, 0}}}},
+                                          {"options", {{"limits", false}}}});
+  const json& solution = result.at("solution");
+  CHECK(solution.at("reached") == false);
+  CHECK(solution.at("residual").get<double>() > 40.0);
+  CHECK_FALSE(solution.contains("feasible_arcs"));
+}
+
+TEST_CASE("ik.solve of pose and aim goals, in the chain parent's frame", "[protocol]") {
+  Service service;
+  const json pose_goal = result_of(service, {{"op", "ik.solve"},
+                                             {"humanoid", "Little"},
+                                             {"chain", "left_leg"},
+                                             {"goal", {{"kind", "pose"},
+                                                       {"frame", "chain_parent"},
+                                                       {"position", {0.4, -3.5, 0.2}},
+                                                       {"orientation", {1, 0, 0, 0}}}}});
+  CHECK(pose_goal.at("solution").at("orientation_residual").get<double>() < 1e-6);
+  const json posed = result_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"rotations", left_arm_rotations()}});
+  const glm::dvec3 wrist = vector_of(posed.at("positions").at("l_wrist"));
+  const glm::dvec3 target = wrist + glm::dvec3(0.0, 0.0, 3.0);
+  const json aim_goal = result_of(service, {{"op", "ik.solve"},
+                                            {"humanoid", "Little"},
+                                            {"chain", "left_arm"},
+                                            {"goal", {{"kind", "aim"},
+                                                      {"position", {wrist.x, wrist.y, wrist.z}},
+                                                      {"axis", {0, -1, 0}},
+                                                      {"target", {target.x, target.y, target.z}}}},
+                                            {"swivel", {{"mode", "pole"}, {"pole", {3, 5, -2}}}}});
+  CHECK(aim_goal.at("solution").at("reached") == true);
+
+  check_error(error_of(service, {{"op", "ik.solve"},
+                                 {"humanoid", "Little"},
+                                 {"chain", "right_arm"},
+                                 {"goal", {{"kind", "position"}, {"position", {0, 5, 0}}, {"orientation", {1, 0, 0, 0}}}}}),
+              "bad_request", "$.goal.orientation");
+  check_error(error_of(service, {{"op", "ik.solve"},
+                                 {"humanoid", "Little"},
+                                 {"chain", "right_arm"},
+                                 {"goal", {{"kind", "aim"}, {"position", {0, 5, 0}}, {"axis", {0, 0, 1}}, {"target", {0, 5, 0}}}}}),
+              "bad_request", "$.goal");
+}
+
+TEST_CASE("ik.solve of a batch, with the closest swivel carried from goal to goal", "[protocol]") {
+  Service service;
+  json goals = json::array();
+  for (int i = 0; i < 5; ++i) goals.push_back({{"kind", "position"}, {"position", {-2.0, 5.5 + 0.1 * i, 0.5}}});
+  const json request = {{"op", "ik.solve"},
+                        {"humanoid", "Little"},
+                        {"chain", "right_arm"},
+                        {"goals", goals},
+                        {"swivel", {{"mode", "closest"}, {"angle", 0.2}}}};
+  const json solutions = result_of(service, request).at("solutions");
+  REQUIRE(solutions.size() == 5);
+  for (std::size_t i = 1; i < solutions.size(); ++i) {
+    CHECK(std::abs(solutions[i].at("swivel").get<double>() - solutions[i - 1].at("swivel").get<double>()) < 0.5);
+  }
+  for (const json& solution : solutions) CHECK(solution.at("reached") == true);
+
+  ServiceOptions options;
+  options.limits.max_batch = 4;
+  Service small(options);
+  check_error(error_of(small, request), "limit_exceeded");
+  json both = request;
+  both["goal"] = goals[0];
+  check_error(error_of(service, both), "bad_request", "$.goal");
+  json bad_goal = request;
+  bad_goal["goals"][3]["position"][1] = "up";
+  check_error(error_of(service, bad_goal), "bad_request", "$.goals[3].position[1]");
+}
+
+TEST_CASE("ik.solve validates its chain, swivel and options", "[protocol]") {
+  Service service;
+  const json base = {{"op", "ik.solve"},
+                     {"humanoid", "Little"},
+                     {"chain", "right_arm"},
+                     {"goal", {{"kind", "position"}, {"position", {-2.0, 5.5, 0.5}}}}};
+  json request = base;
+  request["chain"] = "tail";
+  check_error(error_of(service, request), "bad_request", "$.chain");
+  request["chain"] = {{"root", "l_shoulder"}, {"middle", "l_wrist"}, {"end", "l_elbow"}};
+  check_error(error_of(service, request), "bad_request", "$.chain");
+  request["chain"] = {{"root", "l_shoulder"}, {"middle", "l_elbow"}, {"end", "l_hand"}};
+  check_error(error_of(service, request), "not_found");
+  request = base;
+  request["swivel"] = {{"mode", "angle"}};
+  check_error(error_of(service, request), "bad_request", "$.swivel.angle");
+  request["swivel"] = {{"mode", "automatic"}, {"pole", {0, 0, 0}}};
+  check_error(error_of(service, request), "bad_request", "$.swivel.pole");
+  request = base;
+  request["options"] = {{"weight", 1.5}};
+  check_error(error_of(service, request), "bad_request", "$.options.weight");
+  request["options"] = {{"soften", -1}};
+  check_error(error_of(service, request), "bad_request", "$.options.soften");
+  request["options"] = {{"limits", 1}};
+  check_error(error_of(service, request), "bad_request", "$.options.limits");
+  request = base;
+  request["goal"]["kind"] = "point";
+  check_error(error_of(service, request), "bad_request", "$.goal.kind");
+  request = base;
+  request["pose"] = {{"root", {0, 0, 0}}, {"euler", {}}};
+  check_error(error_of(service, request), "bad_request", "$.pose.euler");
+}
+
+TEST_CASE("gait.sample gives floor((to - from) * fps) + 1 frames at their times", "[protocol]") {
+  Service service;
+  json request = walk_request("gait.sample");
+  request["from"] = 0.5;
+  request["to"] = 1.5;
+  request["positions"] = true;
+  request["gait"] = {{"step_frequency", 100}};
+  const json result = result_of(service, request);
+  const json& gait = result.at("gait");
+  CHECK(gait.at("step_frequency") == 100.0);
+  CHECK(gait.at("cycle_time").get<double>() == Approx(1.2));
+  CHECK(gait.at("step_time").get<double>() == Approx(0.6));
+  CHECK(gait.size() == 14);
+  CHECK(result.at("joints").size() == 25);
+  CHECK(result.at("joints")[0] == "HumanoidRoot");
+  const json& frames = result.at("frames");
+  REQUIRE(frames.size() == 31);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    CHECK(frames[i].at("time").get<double>() == Approx(0.5 + static_cast<double>(i) / 30.0).margin(1e-12));
+    CHECK(frames[i].at("root").size() == 3);
+    CHECK(frames[i].at("rotations").size() == 25);
+    CHECK(frames[i].at("positions").size() == 25);
+  }
+  CHECK(frames[30].at("time").get<double>() == Approx(1.5));
+  CHECK_FALSE(result_of(service, walk_request("gait.sample")).at("frames")[0].contains("positions"));
+}
+
+TEST_CASE("gait.sample rejects bad gaits, times and rates", "[protocol]") {
+  Service service;
+  json request = walk_request("gait.sample");
+  request["gait"] = {{"velocity", 1.0}, {"step_length", 1.0}, {"step_frequency", 100}};
+  check_error(error_of(service, request), "bad_request", "$.gait");
+  request["gait"] = {{"cadence", 100}};
+  check_error(error_of(service, request), "bad_request", "$.gait.cadence");
+
+  request = walk_request("gait.sample");
+  request["fps"] = 0;
+  check_error(error_of(service, request), "bad_request", "$.fps");
+  request["fps"] = 241;
+  check_error(error_of(service, request), "limit_exceeded");
+  request = walk_request("gait.sample");
+  request["to"] = 3601;
+  check_error(error_of(service, request), "limit_exceeded");
+  request["to"] = 100;
+  request["fps"] = 200;
+  check_error(error_of(service, request), "limit_exceeded");
+  request = walk_request("gait.sample");
+  request["from"] = 2;
+  check_error(error_of(service, request), "bad_request", "$.to");
+  request = walk_request("gait.sample");
+  request.erase("to");
+  check_error(error_of(service, request), "bad_request", "$.to");
+}
+
+TEST_CASE("gait.sample from standing, stopping", "[protocol]") {
+  Service service;
+  json request = walk_request("gait.sample");
+  request["from_standing"] = true;
+  request["stop_after"] = 0.5;
+  request["from"] = -1;
+  request["to"] = 4;
+  request["fps"] = 10;
+  const json frames = result_of(service, request).at("frames");
+  REQUIRE(frames.size() == 51);
+  CHECK(frames[0].at("time") == -1.0);
+  // Standing at the start and still again at the end.
+  CHECK(frames[0].at("root") == frames[1].at("root"));
+  CHECK(frames[49].at("root") == frames[50].at("root"));
+}
+
+TEST_CASE("motion.sample samples the wave motion document", "[protocol]") {
+  Service service;
+  const json document = json::parse(models_file("wave.motion.json"));
+  const json result =
+      result_of(service, {{"op", "motion.sample"}, {"humanoid", "Little"}, {"motion", document}, {"fps", 30}});
+  CHECK(result.at("duration") == 4.0);
+  CHECK(result.at("joints").size() == 25);
+  const json& frames = result.at("frames");
+  REQUIRE(frames.size() == 121);
+  CHECK(frames[120].at("time").get<double>() == Approx(4.0));
+
+  auto spec = strider::documents::read_motion_document(document.dump(), *little_humanoid());
+  REQUIRE(spec.ok());
+  auto motion = KeyframedMotion::build(little_humanoid(), std::move(spec).value());
+  REQUIRE(motion.ok());
+  Pose pose(*little_humanoid());
+  motion.value().sample(1.0, pose);
+  const json& frame = frames[30];
+  check_near(frame.at("root"), pose.root_translation, 0.0);
+  for (std::size_t i = 0; i < pose.local_rotations.size(); ++i) {
+    const glm::dquat& q = pose.local_rotations[i];
+    CHECK(frame.at("rotations")[i] == json::array({q.w, q.x, q.y, q.z}));
+  }
+}
+
+TEST_CASE("motion.sample reports document defects at their path within the request", "[protocol]") {
+  Service service;
+  json document = json::parse(models_file("wave.motion.json"));
+  document["effectors"]["right_wrist"]["path"]["knots"][1] = {1, 2};
+  const json request = {{"op", "motion.sample"}, {"humanoid", "Little"}, {"motion", document}, {"fps", 30}};
+  check_error(error_of(service, request), "bad_request", "$.motion.effectors.right_wrist.path.knots[1]");
+  json not_a_document = request;
+  not_a_document["motion"] = "wave";
+  check_error(error_of(service, not_a_document), "bad_request", "$.motion");
+  json too_long = request;
+  too_long["motion"] = json::parse(models_file("wave.motion.json"));
+  too_long["motion"]["duration"] = 3601;
+  check_error(error_of(service, too_long), "limit_exceeded");
+}
+
+TEST_CASE("export.bvh writes a walk or a motion as BVH", "[protocol]") {
+  Service service;
+  const json walk = result_of(service, walk_request("export.bvh"));
+  CHECK_THAT(walk.at("bvh").get<std::string>(), StartsWith("HIERARCHY"));
+  CHECK_THAT(walk.at("bvh").get<std::string>(), Contains("Frames: 31"));
+  CHECK(walk.at("frames") == 31);
+
+  const json motion = result_of(service, {{"op", "export.bvh"},
+                                          {"humanoid", "Little"},
+                                          {"motion", json::parse(models_file("wave.motion.json"))},
+                                          {"fps", 10}});
+  CHECK_THAT(motion.at("bvh").get<std::string>(), StartsWith("HIERARCHY"));
+  CHECK(motion.at("frames") == 41);
+
+  json mixed = walk_request("export.bvh");
+  mixed["motion"] = json::parse(models_file("wave.motion.json"));
+  check_error(error_of(service, mixed), "bad_request", "$.from");
+}
+
+TEST_CASE("malformed requests get one error code each, with the field", "[protocol]") {
+  Service service;
+  SECTION("not JSON, or not an object") {
+    for (const char* text : {"not json", "{\"op\": ", "[1, 2]", "\"server.info\"", ""}) {
+      INFO(text);
+      const json reply = call_text(service, text);
+      CHECK(reply.at("id").is_null());
+      CHECK(reply.at("ok") == false);
+      check_error(reply.at("error"), "bad_json");
+    }
+  }
+  SECTION("an unknown field, at any depth") {
+    check_error(error_of(service, {{"op", "server.info"}, {"humanoids", 1}}), "bad_request", "$.humanoids");
+    check_error(error_of(service, {{"op", "ik.solve"},
+                                   {"humanoid", "Little"},
+                                   {"chain", "left_arm"},
+                                   {"goal", {{"kind", "position"}, {"position", {0, 5, 0}}, {"positon", {0, 5, 0}}}}}),
+                "bad_request", "$.goal.positon");
+  }
+  SECTION("a wrong type") {
+    check_error(error_of(service, {{"op", "humanoid.describe"}, {"humanoid", 5}}), "bad_request", "$.humanoid");
+    check_error(error_of(service, {{"op", 5}}), "bad_request", "$.op");
+    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"root", {0, 0}}}), "bad_request", "$.root");
+  }
+  SECTION("a number beyond a double") {
+    const json reply = call_text(service, R"({"id": 7, "op": "pose.fk", "humanoid": "Little", "root": [0, 1e999, 0]})");
+    CHECK(reply.at("id") == 7);
+    check_error(reply.at("error"), "bad_request", "$.root[1]");
+  }
+  SECTION("a number out of range") {
+    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"root", {0, 0, 1e300}}}), "bad_request",
+                "$.root[2]");
+  }
+  SECTION("a missing field") {
+    check_error(error_of(service, {{"op", "pose.fk"}}), "bad_request", "$.humanoid");
+    check_error(error_of(service, {{"id", 1}}), "bad_request", "$.op");
+  }
+  SECTION("a field given twice") {
+    const json reply = call_text(service, R"({"op": "pose.fk", "humanoid": "Little", "euler": {"l_elbow": [0, 0, 0], "l_elbow": [1, 0, 0]}})");
+    check_error(reply.at("error"), "bad_request", "$.euler.l_elbow");
+  }
+  SECTION("nesting too deep") {
+    const json reply = call_text(service, std::string(R"({"op": "server.info", "x": )").append(100, '[').append(100, ']').append("}"));
+    std::string deepest = "$.x";  // the 33rd level
+    for (int level = 0; level < 31; ++level) deepest.append("[0]");
+    check_error(reply.at("error"), "bad_request", deepest);
+  }
+  SECTION("an unknown operation or humanoid") {
+    check_error(error_of(service, {{"op", "pose.ik"}}), "unknown_op");
+    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Big"}}), "not_found");
+  }
+  SECTION("a message over max_message_bytes") {
+    ServiceOptions options;
+    options.limits.max_message_bytes = 100;
+    Service small(options);
+    json request = {{"id", "big"}, {"op", "server.info"}, {"padding", std::string(200, ' ')}};
+    const json reply = call(small, request);
+    CHECK(reply.at("id").is_null());
+    check_error(reply.at("error"), "limit_exceeded");
+  }
+}
+
+TEST_CASE("ids are echoed: strings, numbers, null, and null for none", "[protocol]") {
+  Service service;
+  for (const json& id : {json("a-1"), json(42), json(-1.5), json(nullptr)}) {
+    CHECK(call(service, {{"id", id}, {"op", "humanoid.list"}}).at("id") == id);
+    CHECK(call(service, {{"id", id}, {"op", "no.such"}}).at("id") == id);
+  }
+  const json none = call(service, {{"op", "humanoid.list"}});
+  CHECK(none.at("id").is_null());
+  CHECK(none.at("ok") == true);
+  const json object_id = call(service, {{"id", {{"a", 1}}}, {"op", "humanoid.list"}});
+  CHECK(object_id.at("id").is_null());
+  check_error(object_id.at("error"), "bad_request", "$.id");
+  CHECK(call_text(service, R"({"id": "x", "op": "server.info"})").at("id") == "x");
+}
+
+TEST_CASE("replies are one JSON object without a trailing newline", "[protocol]") {
+  Service service;
+  const std::string reply = service.handle(R"({"id":1,"op":"server.info"})");
+  CHECK_THAT(reply, StartsWith(R"({"id":1,"ok":true,"result":{"protocol":1,)"));
+  CHECK(reply.back() == '}');
+}
+
+TEST_CASE("answers name the operation and the outcome", "[protocol]") {
+  Service service;
+  const Answer listed = service.answer(R"({"op": "humanoid.list"})");
+  CHECK(listed.op == "humanoid.list");
+  CHECK(listed.outcome == "ok");
+  CHECK(listed.reply == service.handle(R"({"op": "humanoid.list"})"));
+  const Answer missing = service.answer(R"({"op": "humanoid.describe", "humanoid": "Big"})");
+  CHECK(missing.op == "humanoid.describe");
+  CHECK(missing.outcome == "not_found");
+  const Answer unknown = service.answer(R"({"op": "made.up"})");
+  CHECK(unknown.op.empty());
+  CHECK(unknown.outcome == "unknown_op");
+  CHECK(service.answer("{").outcome == "bad_json");
+  CHECK(service.limits().max_batch == 1024);
+}
+
+TEST_CASE("an overloaded reply echoes the id when it can", "[protocol]") {
+  Service service;
+  const json reply = json::parse(service.overloaded(R"({"id": "q7", "op": "gait.sample"})"));
+  CHECK(reply.at("id") == "q7");
+  check_error(reply.at("error"), "overloaded");
+  CHECK(json::parse(service.overloaded("garbage")).at("id").is_null());
+}
+
+TEST_CASE("unloading leaves holders of the skeleton working", "[protocol]") {
+  HumanoidRegistry registry(4);
+  CHECK(registry.load("Other", little_humanoid()) == LoadOutcome::loaded);
+  CHECK(registry.load("Other", little_humanoid()) == LoadOutcome::name_taken);
+  const SharedSkeleton held = registry.find("Little");
+  REQUIRE(held);
+  CHECK(registry.unload("Little"));
+  CHECK_FALSE(registry.unload("Little"));
+  CHECK(registry.find("Little") == nullptr);
+  CHECK(held->joint_count() == 25);
+  REQUIRE(registry.list().size() == 1);
+  CHECK(registry.list()[0].name == "Other");
+  CHECK(registry.load("A", little_humanoid()) == LoadOutcome::loaded);
+  CHECK(registry.load("B", little_humanoid()) == LoadOutcome::loaded);
+  CHECK(registry.load("C", little_humanoid()) == LoadOutcome::loaded);
+  CHECK(registry.load("D", little_humanoid()) == LoadOutcome::full);
+}
+
+TEST_CASE("many threads may call handle at once", "[protocol]") {
+  Service service;
+  std::atomic<int> failures{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&service, &failures, t] {
+      const std::string name = "T" + std::to_string(t);
+      for (int i = 0; i < 20; ++i) {
+        const std::vector<json> requests = {
+            load_copy(name),
+            {{"op", "pose.fk"}, {"humanoid", name}, {"euler", {{"l_elbow", {0, 0.1 * i, 0}}}}},
+            {{"op", "ik.solve"}, {"humanoid", "Little"}, {"chain", "left_leg"},
+             {"goal", {{"kind", "position"}, {"position", {0.4, 1.0 + 0.05 * i, 0.2}}}}},
+            {{"op", "humanoid.list"}},
+            {{"op", "humanoid.unload"}, {"humanoid", name}},
+        };
+        for (const json& request : requests) {
+          const json reply = json::parse(service.handle(request.dump()));
+          if (reply.at("ok") != true) ++failures;
+        }
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  CHECK(failures == 0);
+  CHECK(result_of(service, {{"op", "server.info"}}).at("humanoids") == json::array({"Little"}));
+}
