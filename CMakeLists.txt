@@ -20,6 +20,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_subdirectory(motion)
 add_subdirectory(documents)
 add_subdirectory(protocol)
+add_subdirectory(server)
 add_subdirectory(cli)
 
 if(STRIDER_BUILD_TESTS)

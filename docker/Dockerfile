@@ -3,4 +3,5 @@ FROM debian:12
 WORKDIR /src/strider
 COPY . .
 RUN bash docker/build-image.sh / && rm -rf /src/strider/build-image
-CMD ["strider", "fk", "--random", "1"]
+EXPOSE 7600 7601
+CMD ["striderd", "--host", "0.0.0.0"]

@@ -58,3 +58,11 @@ catch_discover_tests(limb_ik_kdl_tests)
 # PROTOCOL.md's examples against the protocol's JSON Schemas (needs python3-jsonschema).
 add_test(NAME protocol_examples_match_schemas COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_examples.py)
 
+# The real striderd on free loopback ports, over TCP, HTTP and WebSocket.
+find_package(Boost 1.81 REQUIRED CONFIG)
+add_executable(striderd_tests server/striderd_test.cpp)
+target_link_libraries(striderd_tests PRIVATE strider_test_main Boost::headers Threads::Threads
+                                             nlohmann_json::nlohmann_json strider::warnings)
+target_compile_definitions(striderd_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
+add_dependencies(striderd_tests striderd)
+catch_discover_tests(striderd_tests)

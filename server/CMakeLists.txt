@@ -1,0 +1,12 @@
+# striderd — the network layer: moves bytes between clients and strider::protocol.
+find_package(Boost 1.81 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+
+add_executable(striderd
+  src/main.cpp
+  src/metrics.cpp
+  src/server.cpp
+)
+target_link_libraries(striderd PRIVATE strider::protocol Boost::headers Threads::Threads nlohmann_json::nlohmann_json
+                                       strider::warnings)
+install(TARGETS striderd RUNTIME DESTINATION bin)

@@ -1,0 +1,55 @@
+#include "metrics.h"
+
+#include <cstdio>
+
+namespace strider::server {
+
+void Metrics::request(const std::string& op, const std::string& outcome, std::chrono::nanoseconds took) {
+  const double us = std::chrono::duration<double, std::micro>(took).count();
+  std::size_t bucket = 0;
+  while (bucket < bucket_bounds_us.size() && us > bucket_bounds_us[bucket]) ++bucket;
+  const std::lock_guard lock(mutex_);
+  ++requests_[{op, outcome}];
+  ++latency_buckets_[bucket];
+  latency_sum_seconds_ += us * 1e-6;
+  ++latency_count_;
+}
+
+std::string Metrics::text() const {
+  std::string out;
+  char line[256];
+  const std::lock_guard lock(mutex_);
+  out += "# HELP strider_requests_total Requests answered, by operation and outcome.\n";
+  out += "# TYPE strider_requests_total counter\n";
+  for (const auto& [key, count] : requests_) {
+    std::snprintf(line, sizeof line, "strider_requests_total{op=\"%s\",outcome=\"%s\"} %llu\n", key.first.c_str(),
+                  key.second.c_str(), static_cast<unsigned long long>(count));
+    out += line;
+  }
+  out += "# HELP strider_request_duration_seconds Time the service took per request.\n";
+  out += "# TYPE strider_request_duration_seconds histogram\n";
+  std::uint64_t cumulative = 0;
+  for (std::size_t i = 0; i < latency_buckets_.size(); ++i) {
+    cumulative += latency_buckets_[i];
+    if (i < bucket_bounds_us.size()) {
+      std::snprintf(line, sizeof line, "strider_request_duration_seconds_bucket{le=\"%g\"} %llu\n",
+                    bucket_bounds_us[i] * 1e-6, static_cast<unsigned long long>(cumulative));
+    } else {
+      std::snprintf(line, sizeof line, "strider_request_duration_seconds_bucket{le=\"+Inf\"} %llu\n",
+                    static_cast<unsigned long long>(cumulative));
+    }
+    out += line;
+  }
+  std::snprintf(line, sizeof line, "strider_request_duration_seconds_sum %.9f\nstrider_request_duration_seconds_count %llu\n",
+                latency_sum_seconds_, static_cast<unsigned long long>(latency_count_));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "# HELP strider_connections Open connections.\n# TYPE strider_connections gauge\nstrider_connections %lld\n"
+                "# HELP strider_queued_bytes Reply bytes waiting to be sent.\n# TYPE strider_queued_bytes gauge\n"
+                "strider_queued_bytes %lld\n",
+                static_cast<long long>(connections_.load()), static_cast<long long>(queued_bytes_.load()));
+  out += line;
+  return out;
+}
+
+}  // namespace strider::server

@@ -1,0 +1,38 @@
+#pragma once
+// Counters for GET /metrics, in Prometheus's text format. Updated from any thread.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+
+namespace strider::server {
+
+class Metrics {
+ public:
+  // One request answered: its operation ("" when unreadable), its outcome ("ok" or an error code)
+  // and how long the service took.
+  void request(const std::string& op, const std::string& outcome, std::chrono::nanoseconds took);
+  void connection_opened() { ++connections_; }
+  void connection_closed() { --connections_; }
+  void queued(std::int64_t bytes) { queued_bytes_ += bytes; }
+
+  std::string text() const;
+
+ private:
+  // Latency buckets, microseconds; the last one is +Inf.
+  static constexpr std::array<double, 12> bucket_bounds_us = {5, 10, 25, 50, 100, 250, 500, 1000, 2500, 5000, 10000, 50000};
+
+  mutable std::mutex mutex_;
+  std::map<std::pair<std::string, std::string>, std::uint64_t> requests_;  // (op, outcome)
+  std::array<std::uint64_t, bucket_bounds_us.size() + 1> latency_buckets_{};
+  double latency_sum_seconds_ = 0.0;
+  std::uint64_t latency_count_ = 0;
+  std::atomic<std::int64_t> connections_{0};
+  std::atomic<std::int64_t> queued_bytes_{0};
+};
+
+}  // namespace strider::server
