@@ -13,3 +13,9 @@ target_link_libraries(bench_arclength PRIVATE strider::motion strider::warnings)
 
 add_executable(bench_walk walk_bench.cpp)
 target_link_libraries(bench_walk PRIVATE strider::motion strider::warnings)
+
+find_package(Boost 1.81 REQUIRED CONFIG)
+add_executable(bench_server server_bench.cpp)
+target_link_libraries(bench_server PRIVATE Boost::headers strider::warnings)
+target_compile_definitions(bench_server PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
+add_dependencies(bench_server striderd)

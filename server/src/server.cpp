@@ -146,6 +146,9 @@ awaitable<void> tcp_session(std::shared_ptr<State> state, tcp::socket socket) {
       break;
     }
     pending.append(chunk.data(), n);
+    // The replies to every whole line read so far go out in one write: pipelined requests cost one
+    // system call per read, not one per request.
+    std::string replies;
     std::size_t start = 0;
     for (std::size_t end; (end = pending.find('\n', start)) != std::string::npos; start = end + 1) {
       if (discarding) {
@@ -155,14 +158,15 @@ awaitable<void> tcp_session(std::shared_ptr<State> state, tcp::socket socket) {
       std::string_view line(pending.data() + start, end - start);
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-      std::string reply = state->answer(line);
-      reply.push_back('\n');
-      state->metrics.queued(static_cast<std::int64_t>(reply.size()));
-      co_await asio::async_write(socket, asio::buffer(reply), with_error(ec));
-      state->metrics.queued(-static_cast<std::int64_t>(reply.size()));
-      if (ec) co_return;
+      replies.append(state->answer(line)).push_back('\n');
     }
     pending.erase(0, start);
+    if (!replies.empty()) {
+      state->metrics.queued(static_cast<std::int64_t>(replies.size()));
+      co_await asio::async_write(socket, asio::buffer(replies), with_error(ec));
+      state->metrics.queued(-static_cast<std::int64_t>(replies.size()));
+      if (ec) co_return;
+    }
     if (pending.size() > limit) {
       pending.clear();
       if (!discarding) {
