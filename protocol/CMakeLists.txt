@@ -10,6 +10,9 @@ add_library(strider_protocol
   src/request_text.cpp
   src/sampling_operations.cpp
   src/service.cpp
+  src/stream.cpp
+  src/stream_operations.cpp
+  src/walk_fields.cpp
 )
 add_library(strider::protocol ALIAS strider_protocol)
 target_compile_features(strider_protocol PUBLIC cxx_std_20)

@@ -6,6 +6,7 @@ add_executable(striderd
   src/main.cpp
   src/metrics.cpp
   src/server.cpp
+  src/session.cpp
 )
 target_link_libraries(striderd PRIVATE strider::protocol Boost::headers Threads::Threads nlohmann_json::nlohmann_json
                                        strider::warnings)

@@ -55,9 +55,9 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
   Walk walk = std::move(first).value();
   walk.ends_.from_standing = ends.from_standing;
   if (ends.from_standing) walk.plan_start();
-  double after = ends.from_standing ? walk.start_duration_ : 0.0;  // changes take effect from here on
   Walk* current = &walk;
   for (const GaitChange& change : changes) {
+    const double after = current->changes_from();
     if (!std::isfinite(change.time) || change.time < after) {
       return std::string("gait changes must come in order, each after the walk's start and the change before");
     }
@@ -65,8 +65,8 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
     if (!next) return "gait change at " + std::to_string(change.time) + " s: " + next.error();
     if (auto error = current->hand_over(change.time, std::move(next).value())) return *error;
     current = &current->following_.front();
-    after = current->steady_begin_ - current->steady_shift_;
   }
+  const double after = current->changes_from();
   if (ends.stop_after) {
     current->ends_.stop_after = std::max(*ends.stop_after, after);
     if (auto error = current->plan_stop()) return *error;
@@ -294,6 +294,11 @@ Walk::Body Walk::hand_over_body(double since) const {
   }
   body.hips = hips + up * height;
   return body;
+}
+
+double Walk::changes_from() const {
+  if (!following_.empty()) return following_.front().changes_from();
+  return steady_begin_ - steady_shift_;  // the time at which this gait's steady walk begins
 }
 
 std::optional<double> Walk::stop_time() const {

@@ -28,7 +28,14 @@ Json limits_json(const Limits& limits) {
           {"max_batch", limits.max_batch},
           {"max_frames_per_sample", limits.max_frames_per_sample},
           {"max_fps", limits.max_fps},
-          {"max_seconds", limits.max_seconds}};
+          {"max_seconds", limits.max_seconds},
+          {"max_connections", limits.max_connections},
+          {"idle_timeout_seconds", limits.idle_timeout_seconds},
+          {"max_streams_per_connection", limits.max_streams_per_connection},
+          {"max_characters_per_stream", limits.max_characters_per_stream},
+          {"max_gait_changes", limits.max_gait_changes},
+          {"max_queued_bytes", limits.max_queued_bytes},
+          {"slow_reader_seconds", limits.slow_reader_seconds}};
 }
 
 Json summary_of(const std::string& name, const Skeleton& skeleton) {

@@ -8,6 +8,7 @@
 #include "fields.h"
 #include "strider/protocol/humanoid_registry.h"
 #include "strider/protocol/options.h"
+#include "strider/protocol/stream.h"
 
 namespace strider::protocol {
 
@@ -15,6 +16,7 @@ namespace strider::protocol {
 struct Context {
   const ServiceOptions& options;
   HumanoidRegistry& humanoids;
+  StreamHost* streams;  // the connection's, or none where there is no connection
 };
 
 using Operation = Json (*)(const Field& request, Context& context);
@@ -32,5 +34,8 @@ Json ik_solve(const Field& request, Context& context);
 Json gait_sample(const Field& request, Context& context);
 Json motion_sample(const Field& request, Context& context);
 Json export_bvh(const Field& request, Context& context);
+Json gait_stream(const Field& request, Context& context);
+Json stream_update(const Field& request, Context& context);
+Json stream_stop(const Field& request, Context& context);
 
 }  // namespace strider::protocol

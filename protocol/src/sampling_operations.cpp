@@ -12,9 +12,9 @@
 #include "fault.h"
 #include "motion_fields.h"
 #include "operations.h"
+#include "walk_fields.h"
 #include "strider/documents/motion_document.h"
 #include "strider/motion/bvh.h"
-#include "strider/motion/gait_parameters.h"
 #include "strider/motion/keyframed_motion.h"
 #include "strider/motion/walk.h"
 
@@ -42,23 +42,8 @@ struct Times {
 
 std::string number_text(double value) { return Json(value).dump(); }
 
-// A time of a walk, which may be before 0: with from_standing the humanoid stands until then.
-double time_of(const Field& field, const Limits& limits) {
-  const double time = field.number();
-  if (std::abs(time) > limits.max_seconds) {
-    fail(ErrorCode::limit_exceeded, joined(field.path(), ": ", number_text(time), " s is further from 0 than max_seconds (",
-                                           number_text(limits.max_seconds), ")"));
-  }
-  return time;
-}
-
 Times times_of(const Object& fields, double from, double span, const Limits& limits) {
-  const Field fps_field = fields.required("fps");
-  const double fps = fps_field.number();
-  if (!(fps > 0.0)) fps_field.reject("expected frames per second above 0");
-  if (fps > limits.max_fps) {
-    fail(ErrorCode::limit_exceeded, joined(number_text(fps), " fps is more than max_fps (", number_text(limits.max_fps), ")"));
-  }
+  const double fps = fps_of(fields, limits);
   const double frames = std::floor(span * fps + frame_slack) + 1.0;
   if (frames > static_cast<double>(limits.max_frames_per_sample)) {
     fail(ErrorCode::limit_exceeded, joined(number_text(frames), " frames are more than max_frames_per_sample (",
@@ -75,42 +60,6 @@ Times walk_times_of(const Object& fields, const Limits& limits) {
   const double to = time_of(to_field, limits);
   if (!(to >= from)) to_field.reject("expected a time no earlier than \"from\"");
   return times_of(fields, from, to - from, limits);
-}
-
-motion::GaitParameters gait_parameters_of(const Field& field) {
-  const Object fields = field.object({"velocity", "step_length", "step_frequency", "double_support_time",
-                                      "pelvic_rotation", "pelvic_tilt", "lateral_displacement", "stance_knee_flexion",
-                                      "arm_swing"});
-  const auto given = [&fields](std::string_view name) -> std::optional<double> {
-    const auto value = fields.optional(name);
-    return value ? std::optional(value->number()) : std::nullopt;
-  };
-  motion::GaitParameters gait;
-  gait.velocity = given("velocity");
-  gait.step_length = given("step_length");
-  gait.step_frequency = given("step_frequency");
-  gait.double_support_time = given("double_support_time");
-  gait.lateral_displacement = given("lateral_displacement");
-  gait.pelvic_rotation = fields.number_or("pelvic_rotation", gait.pelvic_rotation);
-  gait.pelvic_tilt = fields.number_or("pelvic_tilt", gait.pelvic_tilt);
-  gait.stance_knee_flexion = fields.number_or("stance_knee_flexion", gait.stance_knee_flexion);
-  gait.arm_swing = fields.number_or("arm_swing", gait.arm_swing);
-  return gait;
-}
-
-// The walk of the fields "gait", "from_standing" and "stop_after"; a gait the library rejects is
-// blamed on "gait" as a whole, the relations between its values being at fault.
-Walk walk_of(const Object& fields, const SharedSkeleton& skeleton, const Limits& limits) {
-  const auto gait_field = fields.optional("gait");
-  const auto gait = motion::resolve_gait(gait_field ? gait_parameters_of(*gait_field) : motion::GaitParameters{},
-                                         skeleton->body_height());
-  if (!gait) throw Fault{ErrorCode::bad_request, gait.error().message, "$.gait"};
-  motion::WalkEnds ends;
-  ends.from_standing = fields.boolean_or("from_standing", false);
-  if (const auto stop_after = fields.optional("stop_after")) ends.stop_after = time_of(*stop_after, limits);
-  auto walk = Walk::build(skeleton, gait.value(), std::nullopt, ends);
-  if (!walk) throw Fault{ErrorCode::bad_request, walk.error(), "$.gait"};
-  return std::move(walk).value();
 }
 
 // The motion of a document in the request; its defects are reported at their paths within it.
@@ -164,32 +113,15 @@ Json frames_json(const Skeleton& skeleton, std::span<const Pose> poses, const Ti
   return frames;
 }
 
-Json gait_json(const motion::ResolvedGait& gait) {
-  return {{"velocity", gait.velocity},
-          {"step_length", gait.step_length},
-          {"step_frequency", gait.step_frequency},
-          {"double_support_time", gait.double_support_time},
-          {"cycle_time", gait.cycle_time},
-          {"step_time", gait.step_time},
-          {"stance_time", gait.stance_time},
-          {"swing_time", gait.swing_time},
-          {"double_support_fraction", gait.double_support_fraction},
-          {"pelvic_rotation", gait.pelvic_rotation},
-          {"pelvic_tilt", gait.pelvic_tilt},
-          {"lateral_displacement", gait.lateral_displacement},
-          {"stance_knee_flexion", gait.stance_knee_flexion},
-          {"arm_swing", gait.arm_swing}};
-}
-
 }  // namespace
 
 Json gait_sample(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"humanoid", "gait", "from", "to", "fps", "from_standing", "stop_after",
-                                                   "positions"});
+                                                   "path", "changes", "positions"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
   const Times times = walk_times_of(fields, context.options.limits);
   const bool with_positions = fields.boolean_or("positions", false);
-  const Walk walk = walk_of(fields, skeleton, context.options.limits);
+  const Walk walk = walk_of(skeleton, walk_spec_of(fields, *skeleton, context.options.limits), "$.gait");
   const std::vector<Pose> poses = poses_of(walk, times);
   return {{"gait", gait_json(walk.gait())},
           {"joints", joints_json(*skeleton)},
@@ -210,20 +142,20 @@ Json motion_sample(const Field& request, Context& context) {
 
 Json export_bvh(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"humanoid", "motion", "fps", "gait", "from", "to", "from_standing",
-                                                   "stop_after"});
+                                                   "stop_after", "path", "changes"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
   const Limits& limits = context.options.limits;
   std::vector<Pose> poses;
   double fps = 0.0;
   if (const auto document = fields.optional("motion")) {
-    fields.forbid({"gait", "from", "to", "from_standing", "stop_after"}, "is for walks, not with \"motion\"");
+    fields.forbid({"gait", "from", "to", "from_standing", "stop_after", "path", "changes"}, "is for walks, not with \"motion\"");
     const KeyframedMotion motion = motion_of(*document, skeleton, limits);
     const Times times = times_of(fields, 0.0, motion.duration(), limits);
     poses = poses_of(motion, times);
     fps = times.fps;
   } else {
     const Times times = walk_times_of(fields, limits);
-    poses = poses_of(walk_of(fields, skeleton, limits), times);
+    poses = poses_of(walk_of(skeleton, walk_spec_of(fields, *skeleton, limits), "$.gait"), times);
     fps = times.fps;
   }
   try {

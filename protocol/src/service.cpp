@@ -15,7 +15,8 @@ constexpr std::pair<std::string_view, Operation> operations[] = {
     {"server.info", server_info},     {"humanoid.list", humanoid_list},   {"humanoid.describe", humanoid_describe},
     {"humanoid.load", humanoid_load}, {"humanoid.unload", humanoid_unload}, {"pose.fk", pose_fk},
     {"ik.solve", ik_solve},           {"gait.sample", gait_sample},       {"motion.sample", motion_sample},
-    {"export.bvh", export_bvh},
+    {"export.bvh", export_bvh},       {"gait.stream", gait_stream},       {"stream.update", stream_update},
+    {"stream.stop", stream_stop},
 };
 
 // For when not even an error reply can be made, memory being out.
@@ -94,9 +95,9 @@ Object operation_fields(const Field& request, std::initializer_list<std::string_
 Service::Service(ServiceOptions options)
     : options_(std::move(options)), humanoids_(options_.limits.max_humanoids) {}
 
-Answer Service::answer(std::string_view request_json) {
+Answer Service::answer(std::string_view request_json, StreamHost* streams) {
   try {
-    Context context{options_, humanoids_};
+    Context context{options_, humanoids_, streams};
     return answer_of(request_json, context);
   } catch (...) {
     return {std::string(unrepliable), "", std::string(code_name(ErrorCode::internal))};

@@ -37,7 +37,12 @@ options:
   --token T                 required by humanoid.load and humanoid.unload (or STRIDER_TOKEN)
   --config FILE             a JSON object of these options, by their names without "--"
   --max-connections N       (default 1024)
-  --idle-timeout S          seconds a connection may stay silent (default 300)
+  --idle-timeout S          seconds a connection without requests or streams stays open (default 300)
+  --max-streams-per-connection N (default 16)
+  --max-characters-per-stream N  (default 10000)
+  --max-gait-changes N      stream.update calls per character of a stream (default 256)
+  --max-queued-bytes N      replies a connection may have waiting; reading pauses beyond (default 8388608)
+  --slow-reader-seconds S   how long a connection may stay behind its streams (default 5)
   --max-message-bytes N     (default 1048576)
   --max-humanoid-xml-bytes N (default 4194304)
   --max-humanoids N         (default 64)
@@ -64,6 +69,11 @@ T number(std::string_view option, const std::string& text) {
   return value;
 }
 
+double positive(std::string_view option, double value) {
+  if (!(value > 0.0)) throw UsageError{std::string(option).append(": expected a number of seconds above 0")};
+  return value;
+}
+
 void apply(ServerOptions& options, std::string_view name, const std::string& value) {
   auto& limits = options.service.limits;
   if (name == "host") options.host = value;
@@ -72,8 +82,13 @@ void apply(ServerOptions& options, std::string_view name, const std::string& val
   else if (name == "threads") options.threads = number<unsigned>(name, value);
   else if (name == "models") options.service.models_directory = value;
   else if (name == "token") options.service.token = value;
-  else if (name == "max-connections") options.max_connections = number<std::size_t>(name, value);
-  else if (name == "idle-timeout") options.idle_timeout = std::chrono::seconds(number<long>(name, value));
+  else if (name == "max-connections") limits.max_connections = number<std::size_t>(name, value);
+  else if (name == "idle-timeout") limits.idle_timeout_seconds = positive(name, number<double>(name, value));
+  else if (name == "max-streams-per-connection") limits.max_streams_per_connection = number<std::size_t>(name, value);
+  else if (name == "max-characters-per-stream") limits.max_characters_per_stream = number<std::size_t>(name, value);
+  else if (name == "max-gait-changes") limits.max_gait_changes = number<std::size_t>(name, value);
+  else if (name == "max-queued-bytes") limits.max_queued_bytes = number<std::size_t>(name, value);
+  else if (name == "slow-reader-seconds") limits.slow_reader_seconds = positive(name, number<double>(name, value));
   else if (name == "max-message-bytes") limits.max_message_bytes = number<std::size_t>(name, value);
   else if (name == "max-humanoid-xml-bytes") limits.max_humanoid_xml_bytes = number<std::size_t>(name, value);
   else if (name == "max-humanoids") limits.max_humanoids = number<std::size_t>(name, value);

@@ -17,7 +17,7 @@ void Metrics::request(const std::string& op, const std::string& outcome, std::ch
 
 std::string Metrics::text() const {
   std::string out;
-  char line[256];
+  char line[512];
   const std::lock_guard lock(mutex_);
   out += "# HELP strider_requests_total Requests answered, by operation and outcome.\n";
   out += "# TYPE strider_requests_total counter\n";
@@ -45,9 +45,27 @@ std::string Metrics::text() const {
   out += line;
   std::snprintf(line, sizeof line,
                 "# HELP strider_connections Open connections.\n# TYPE strider_connections gauge\nstrider_connections %lld\n"
-                "# HELP strider_queued_bytes Reply bytes waiting to be sent.\n# TYPE strider_queued_bytes gauge\n"
-                "strider_queued_bytes %lld\n",
+                "# HELP strider_queued_bytes Reply, event and frame bytes waiting to be sent.\n"
+                "# TYPE strider_queued_bytes gauge\nstrider_queued_bytes %lld\n",
                 static_cast<long long>(connections_.load()), static_cast<long long>(queued_bytes_.load()));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "# HELP strider_streams Running streams.\n# TYPE strider_streams gauge\nstrider_streams %lld\n"
+                "# HELP strider_frames_sent_total Stream frames written.\n# TYPE strider_frames_sent_total counter\n"
+                "strider_frames_sent_total %llu\n",
+                static_cast<long long>(streams_.load()), static_cast<unsigned long long>(frames_sent_.load()));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "# HELP strider_frames_dropped_total Stream frames not sent: stale behind a slow reader, or overdue.\n"
+                "# TYPE strider_frames_dropped_total counter\nstrider_frames_dropped_total %llu\n"
+                "# HELP strider_late_ticks_total Stream ticks more than 5 ms after their frame was due.\n"
+                "# TYPE strider_late_ticks_total counter\nstrider_late_ticks_total %llu\n",
+                static_cast<unsigned long long>(frames_dropped_.load()), static_cast<unsigned long long>(late_ticks_.load()));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "# HELP strider_slow_readers_closed_total Connections closed for staying behind their streams.\n"
+                "# TYPE strider_slow_readers_closed_total counter\nstrider_slow_readers_closed_total %llu\n",
+                static_cast<unsigned long long>(slow_readers_closed_.load()));
   out += line;
   return out;
 }

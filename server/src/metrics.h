@@ -19,6 +19,12 @@ class Metrics {
   void connection_opened() { ++connections_; }
   void connection_closed() { --connections_; }
   void queued(std::int64_t bytes) { queued_bytes_ += bytes; }
+  void stream_started() { ++streams_; }
+  void stream_ended() { --streams_; }
+  void frame_sent() { ++frames_sent_; }
+  void frames_dropped(std::uint64_t count) { frames_dropped_ += count; }
+  void late_tick() { ++late_ticks_; }
+  void slow_reader_closed() { ++slow_readers_closed_; }
 
   std::string text() const;
 
@@ -33,6 +39,11 @@ class Metrics {
   std::uint64_t latency_count_ = 0;
   std::atomic<std::int64_t> connections_{0};
   std::atomic<std::int64_t> queued_bytes_{0};
+  std::atomic<std::int64_t> streams_{0};
+  std::atomic<std::uint64_t> frames_sent_{0};
+  std::atomic<std::uint64_t> frames_dropped_{0};
+  std::atomic<std::uint64_t> late_ticks_{0};
+  std::atomic<std::uint64_t> slow_readers_closed_{0};
 };
 
 }  // namespace strider::server

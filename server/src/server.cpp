@@ -13,6 +13,8 @@
 #include <boost/beast.hpp>
 #include <nlohmann/json.hpp>
 
+#include "session.h"
+#include "state.h"
 #include "strider/motion/humanoid_xml.h"
 
 namespace strider::server {
@@ -32,33 +34,6 @@ auto with_error(error_code& ec) { return asio::redirect_error(asio::use_awaitabl
 
 }  // namespace
 
-struct Server::State {
-  explicit State(ServerOptions o) : options(std::move(o)), service(options.service) {}
-
-  ServerOptions options;
-  protocol::Service service;
-  Metrics metrics;
-  asio::io_context io;
-  tcp::acceptor tcp_acceptor{io};
-  tcp::acceptor http_acceptor{io};
-  std::optional<asio::signal_set> signals;  // made before the ports are announced, so no signal is missed
-  std::atomic<bool> shutting_down{false};
-  std::atomic<std::size_t> connections{0};
-
-  // What shutdown calls to wind each open connection down, by connection number.
-  std::mutex closers_mutex;
-  std::map<std::uint64_t, std::function<void()>> closers;
-  std::uint64_t next_connection = 0;
-
-  // Answers one request and counts it.
-  std::string answer(std::string_view request) {
-    const auto start = std::chrono::steady_clock::now();
-    protocol::Answer answer = service.answer(request);
-    metrics.request(answer.op, answer.outcome, std::chrono::steady_clock::now() - start);
-    return std::move(answer.reply);
-  }
-};
-
 void log(const Server::State& state, LogLevel level, const std::string& message) {
   if (level > state.options.log_level) return;
   static constexpr const char* names[] = {"error", "warning", "info", "debug"};
@@ -68,118 +43,6 @@ void log(const Server::State& state, LogLevel level, const std::string& message)
 namespace {
 
 using State = Server::State;
-
-// Counts a connection while it lives and registers how shutdown winds it down.
-class Connection {
- public:
-  Connection(State& state, std::function<void()> close) : state_(state) {
-    ++state_.connections;
-    state_.metrics.connection_opened();
-    const std::lock_guard lock(state_.closers_mutex);
-    id_ = state_.next_connection++;
-    state_.closers.emplace(id_, std::move(close));
-  }
-  ~Connection() {
-    {
-      const std::lock_guard lock(state_.closers_mutex);
-      state_.closers.erase(id_);
-    }
-    state_.metrics.connection_closed();
-    --state_.connections;
-  }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-
- private:
-  State& state_;
-  std::uint64_t id_ = 0;
-};
-
-std::string overloaded_reply() {
-  return R"({"id":null,"ok":false,"error":{"code":"overloaded","message":"too many connections"}})";
-}
-
-std::string too_long_reply(std::size_t limit) {
-  return nlohmann::json({{"id", nullptr},
-                         {"ok", false},
-                         {"error",
-                          {{"code", "limit_exceeded"},
-                           {"message", "a request line is over the limit of " + std::to_string(limit) + " bytes"}}}})
-      .dump();
-}
-
-// Newline-delimited JSON over TCP: each line is a request, each reply a line, in order.
-awaitable<void> tcp_session(std::shared_ptr<State> state, tcp::socket socket) {
-  if (state->connections >= state->options.max_connections) {
-    error_code ec;
-    co_await asio::async_write(socket, asio::buffer(overloaded_reply() + "\n"), with_error(ec));
-    log(*state, LogLevel::warning, "connection limit reached: refused a TCP client");
-    co_return;
-  }
-  bool reading = false;
-  bool closing = false;
-  const Connection connection(*state, [&socket, &reading, &closing] {
-    asio::post(socket.get_executor(), [&socket, &reading, &closing] {
-      closing = true;
-      if (reading) socket.cancel();  // a reply in flight is sent first
-    });
-  });
-  const std::size_t limit = state->service.limits().max_message_bytes;
-  std::string pending;
-  bool discarding = false;  // within a line already refused as too long
-  std::vector<char> chunk(64 * 1024);
-  asio::steady_timer idle(socket.get_executor());
-  while (!closing) {
-    idle.expires_after(state->options.idle_timeout);
-    idle.async_wait([&socket](error_code ec) {
-      if (!ec) socket.close();
-    });
-    error_code ec;
-    reading = true;
-    const std::size_t n = co_await socket.async_read_some(asio::buffer(chunk), with_error(ec));
-    reading = false;
-    idle.cancel();
-    if (ec) {
-      if (ec != asio::error::eof && ec != asio::error::operation_aborted) {
-        log(*state, LogLevel::debug, "TCP connection ended: " + ec.message());
-      }
-      break;
-    }
-    pending.append(chunk.data(), n);
-    // The replies to every whole line read so far go out in one write: pipelined requests cost one
-    // system call per read, not one per request.
-    std::string replies;
-    std::size_t start = 0;
-    for (std::size_t end; (end = pending.find('\n', start)) != std::string::npos; start = end + 1) {
-      if (discarding) {
-        discarding = false;
-        continue;
-      }
-      std::string_view line(pending.data() + start, end - start);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-      replies.append(state->answer(line)).push_back('\n');
-    }
-    pending.erase(0, start);
-    if (!replies.empty()) {
-      state->metrics.queued(static_cast<std::int64_t>(replies.size()));
-      co_await asio::async_write(socket, asio::buffer(replies), with_error(ec));
-      state->metrics.queued(-static_cast<std::int64_t>(replies.size()));
-      if (ec) co_return;
-    }
-    if (pending.size() > limit) {
-      pending.clear();
-      if (!discarding) {
-        discarding = true;
-        log(*state, LogLevel::warning, "a TCP request over the message limit was refused");
-        co_await asio::async_write(socket, asio::buffer(too_long_reply(limit) + "\n"), with_error(ec));
-        if (ec) co_return;
-      }
-    }
-  }
-  error_code ignored;
-  socket.shutdown(tcp::socket::shutdown_both, ignored);
-}
 
 http::response<http::string_body> route(State& state, const http::request<http::string_body>& request) {
   http::response<http::string_body> response{http::status::ok, request.version()};
@@ -207,50 +70,12 @@ http::response<http::string_body> route(State& state, const http::request<http::
   return response;
 }
 
-// One JSON request per text message; replies as text messages, in order.
-awaitable<void> websocket_session(std::shared_ptr<State> state, beast::tcp_stream stream,
-                                  http::request<http::string_body> request) {
-  websocket::stream<beast::tcp_stream> ws(std::move(stream));
-  beast::get_lowest_layer(ws).expires_never();
-  ws.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-  ws.read_message_max(state->service.limits().max_message_bytes);
-  error_code ec;
-  co_await ws.async_accept(request, with_error(ec));
-  if (ec) co_return;
-  bool reading = false;
-  bool closing = false;
-  const Connection connection(*state, [&ws, &reading, &closing] {
-    asio::post(ws.get_executor(), [&ws, &reading, &closing] {
-      closing = true;
-      if (reading) ws.async_close(websocket::close_code::going_away, [](error_code) {});
-    });
-  });
-  while (!closing) {
-    beast::flat_buffer buffer;
-    reading = true;
-    co_await ws.async_read(buffer, with_error(ec));
-    reading = false;
-    if (ec) {
-      if (ec != websocket::error::closed && ec != asio::error::operation_aborted) {
-        log(*state, LogLevel::debug, "WebSocket connection ended: " + ec.message());
-      }
-      co_return;
-    }
-    const std::string reply = ws.got_text()
-                                  ? state->answer(beast::buffers_to_string(buffer.data()))
-                                  : R"({"id":null,"ok":false,"error":{"code":"bad_json","message":"requests are text messages"}})";
-    ws.text(true);
-    co_await ws.async_write(asio::buffer(reply), with_error(ec));
-    if (ec) co_return;
-  }
-  co_await ws.async_close(websocket::close_code::going_away, with_error(ec));
-}
-
 awaitable<void> http_session(std::shared_ptr<State> state, tcp::socket socket) {
   beast::tcp_stream stream(std::move(socket));
   beast::flat_buffer buffer;
   for (;;) {
-    stream.expires_after(state->options.idle_timeout);
+    stream.expires_after(std::chrono::duration_cast<std::chrono::seconds>(
+        std::chrono::duration<double>(state->limits().idle_timeout_seconds)));
     http::request_parser<http::string_body> parser;
     parser.body_limit(http_body_limit);
     error_code ec;
@@ -258,14 +83,14 @@ awaitable<void> http_session(std::shared_ptr<State> state, tcp::socket socket) {
     if (ec) break;
     http::request<http::string_body> request = parser.release();
     if (websocket::is_upgrade(request) && request.target() == "/ws") {
-      if (state->connections >= state->options.max_connections || state->shutting_down) {
+      if (state->connections >= state->limits().max_connections || state->shutting_down) {
         http::response<http::string_body> busy{http::status::service_unavailable, request.version()};
         busy.body() = "too many connections\n";
         busy.prepare_payload();
         co_await http::async_write(stream, busy, with_error(ec));
         break;
       }
-      co_await websocket_session(state, std::move(stream), std::move(request));
+      co_await serve_websocket(state, std::move(stream), std::move(request));
       co_return;
     }
     const http::response<http::string_body> response = route(*state, request);
@@ -362,7 +187,7 @@ unsigned short Server::tcp_port() const { return state_->tcp_acceptor.local_endp
 unsigned short Server::http_port() const { return state_->http_acceptor.local_endpoint().port(); }
 
 void Server::run() {
-  asio::co_spawn(state_->io, accept_loop(state_, state_->tcp_acceptor, tcp_session), asio::detached);
+  asio::co_spawn(state_->io, accept_loop(state_, state_->tcp_acceptor, serve_tcp), asio::detached);
   asio::co_spawn(state_->io, accept_loop(state_, state_->http_acceptor, http_session), asio::detached);
   asio::co_spawn(state_->io, shut_down_on_signal(state_), asio::detached);
   const unsigned threads = state_->options.threads > 0 ? state_->options.threads : std::max(1u, std::thread::hardware_concurrency());

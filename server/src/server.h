@@ -24,8 +24,6 @@ struct ServerOptions {
   unsigned short tcp_port = 7600;   // 0: any free port
   unsigned short http_port = 7601;  // 0: any free port
   unsigned threads = 0;             // 0: one per core
-  std::size_t max_connections = 1024;
-  std::chrono::seconds idle_timeout{300};
   std::chrono::seconds drain_timeout{4};  // how long shutdown waits for in-flight replies
   LogLevel log_level = LogLevel::info;
   protocol::ServiceOptions service;

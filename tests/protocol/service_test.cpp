@@ -113,7 +113,14 @@ TEST_CASE("server.info reports the protocol, the version, the limits and the hum
   CHECK(limits.at("max_frames_per_sample") == 10000);
   CHECK(limits.at("max_fps") == 240);
   CHECK(limits.at("max_seconds") == 3600);
-  CHECK(limits.size() == 7);
+  CHECK(limits.at("max_connections") == 1024);
+  CHECK(limits.at("idle_timeout_seconds") == 300);
+  CHECK(limits.at("max_streams_per_connection") == 16);
+  CHECK(limits.at("max_characters_per_stream") == 10000);
+  CHECK(limits.at("max_gait_changes") == 256);
+  CHECK(limits.at("max_queued_bytes") == 8388608);
+  CHECK(limits.at("slow_reader_seconds") == 5);
+  CHECK(limits.size() == 14);
   CHECK(result.at("humanoids") == json::array({"Little"}));
 }
 

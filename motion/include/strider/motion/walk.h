@@ -65,11 +65,15 @@ class Walk {
   void sample(double time, Pose& pose) const;
 
   double start_duration() const { return start_duration_; }  // s; 0 unless from standing
+  // The earliest time at which a further gait change may be given, s: the walk's start, or the end
+  // of the step over which its last gait change takes over.
+  double changes_from() const;
   // When the humanoid stands still again, s; nothing for a walk that does not stop.
   std::optional<double> stop_time() const;
 
   const ResolvedGait& gait() const { return gait_; }
   const Skeleton& skeleton() const { return *skeleton_; }
+  const SharedSkeleton& shared_skeleton() const { return skeleton_; }
   const StanceKnee& stance_knee() const { return stance_knee_; }
   // The left ankle's highest rise above its plant in swing, model units.
   double swing_lift() const { return swing_lift_[0]; }

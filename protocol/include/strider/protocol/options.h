@@ -17,6 +17,13 @@ struct Limits {
   std::size_t max_frames_per_sample = 10000;      // frames of one gait.sample, motion.sample or export.bvh
   double max_fps = 240.0;                         // frames per second
   double max_seconds = 3600.0;                    // the latest time sampled, and a motion's duration
+  std::size_t max_connections = 1024;             // open at once, TCP and WebSocket together
+  double idle_timeout_seconds = 300.0;            // a connection with no request and no stream is closed
+  std::size_t max_streams_per_connection = 16;
+  std::size_t max_characters_per_stream = 10000;
+  std::size_t max_gait_changes = 256;             // per character of a stream, over its life
+  std::size_t max_queued_bytes = 8u << 20;        // replies waiting to be written; reading pauses beyond
+  double slow_reader_seconds = 5.0;               // a connection that stays behind its streams so long is closed
 };
 
 struct ServiceOptions {

@@ -1,12 +1,14 @@
 #pragma once
 // The operations of strider protocol v1, transport-neutral: one request's JSON text in, its reply's
-// JSON text out. Sockets, connections and streams belong to the server, not here.
+// JSON text out. Sockets and connections belong to the server, which keeps each
+// connection's streams (stream.h).
 
 #include <string>
 #include <string_view>
 
 #include "strider/protocol/humanoid_registry.h"
 #include "strider/protocol/options.h"
+#include "strider/protocol/stream.h"
 
 namespace strider::protocol {
 
@@ -22,8 +24,9 @@ class Service {
   explicit Service(ServiceOptions options = {});
 
   // The answer to one request. Never throws: a fault of the service itself is an "internal" error
-  // reply. Safe to call from many threads at once.
-  Answer answer(std::string_view request_json);
+  // reply. Safe to call from many threads at once. The stream operations act on `streams`, the
+  // connection's; without it they are refused.
+  Answer answer(std::string_view request_json, StreamHost* streams = nullptr);
   // The reply alone.
   std::string handle(std::string_view request_json) { return answer(request_json).reply; }
 

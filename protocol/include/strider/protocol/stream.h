@@ -1,0 +1,92 @@
+#pragma once
+// Streams of walking frames: what gait.stream starts and stream.update changes. A stream is one or
+// more characters, each a walk on a humanoid, sampled together at a fixed rate: its frame n is every
+// character's pose at simulation time n / fps (s). Frames are a function of the stream's request and
+// n alone, so a stream may start at any frame and a client resumes where it left off, on any server.
+//
+// The protocol makes streams and encodes their frames; the transport keeps them (StreamHost), sends
+// a frame per tick and decides which frames a slow reader loses. Frame layouts: proto/PROTOCOL.md.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace strider::protocol {
+
+enum class FrameEncoding { json, binary };
+
+// How a stream's frames are laid out and when they are due.
+struct StreamTiming {
+  double fps = 60.0;
+  std::uint64_t first_frame = 0;
+  std::optional<std::uint64_t> end_frame;  // the frame at which it finishes, exclusive; none: endless
+};
+
+class WalkStream {
+ public:
+  struct Character;  // a humanoid, its walk, and the poses it is sampled into
+
+  WalkStream(std::vector<Character> characters, StreamTiming timing, FrameEncoding encoding, bool positions);
+  ~WalkStream();
+  WalkStream(WalkStream&&) noexcept;
+  WalkStream& operator=(WalkStream&&) noexcept;
+
+  const StreamTiming& timing() const { return timing_; }
+  FrameEncoding encoding() const { return encoding_; }
+  std::size_t character_count() const;
+  double time_of(std::uint64_t frame) const { return static_cast<double>(frame) / timing_.fps; }
+
+  // Writes frame `frame` of the stream numbered `id` into `out`, replacing what it held: a JSON
+  // object without a newline, or a binary frame. Allocates nothing once `out` has held a frame.
+  void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
+
+  std::vector<Character>& characters() { return characters_; }
+
+ private:
+  void write_json(std::uint32_t id, std::uint64_t frame, std::string& out);
+  void write_binary(std::uint32_t id, std::uint64_t frame, std::string& out);
+
+  std::vector<Character> characters_;
+  StreamTiming timing_;
+  FrameEncoding encoding_;
+  bool positions_;
+};
+
+// What a stream had sent when it ended, and where a client resumes it.
+struct StreamTotals {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_dropped = 0;
+  std::uint64_t next_frame = 0;
+};
+
+// Why a stream ended, as its closed event says: "stopped" (stream.stop), "finished" (its last frame
+// sent), "shutdown" (the server is going down), "slow_reader" (its connection fell behind for too
+// long), "closed" (its connection closed).
+// The closed event of a stream: a JSON object without a newline (PROTOCOL.md, "Stream events").
+std::string stream_closed_event(std::uint32_t id, std::string_view reason, const StreamTotals& totals);
+
+// The streams of one connection, kept by the transport. Every call comes from the connection's own
+// sequence of events (its strand), as the stream's ticks do.
+class StreamHost {
+ public:
+  virtual ~StreamHost() = default;
+
+  virtual std::size_t stream_count() const = 0;
+  // Takes the stream on and returns its id, unique within the server; its first frame follows the
+  // reply to the request that started it.
+  virtual std::uint32_t start(std::unique_ptr<WalkStream> stream) = 0;
+  // The running stream numbered `id` and the frame it sends next; nothing when there is none.
+  struct Running {
+    WalkStream* stream = nullptr;
+    std::uint64_t next_frame = 0;
+  };
+  virtual std::optional<Running> find(std::uint32_t id) = 0;
+  // Ends the stream (its closed event says "stopped"); nothing when there is none.
+  virtual std::optional<StreamTotals> stop(std::uint32_t id) = 0;
+};
+
+}  // namespace strider::protocol

@@ -1,0 +1,221 @@
+#include "strider/protocol/stream.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "stream_character.h"
+
+namespace strider::protocol {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "binary frames are written as the host's little-endian bytes");
+
+// JSON frames: coordinates and quaternion components to 6 decimals, trailing zeros trimmed.
+constexpr double json_scale = 1e6;
+constexpr int json_decimals = 6;
+constexpr std::size_t json_number_bound = 24;  // characters of one number, its separator included
+
+void append_number(std::string& out, double value) {
+  char text[32];
+  char* end = text;
+  const double scaled = std::nearbyint(value * json_scale);
+  if (!(std::abs(scaled) < 9e15)) {
+    end = std::to_chars(text, text + sizeof text, value).ptr;
+  } else {
+    long long units = static_cast<long long>(scaled);
+    if (units < 0) {
+      *end++ = '-';
+      units = -units;
+    }
+    const long long whole = units / 1000000;
+    long long fraction = units % 1000000;
+    end = std::to_chars(end, text + sizeof text, whole).ptr;
+    if (fraction != 0) {
+      *end++ = '.';
+      char digits[json_decimals];
+      for (int i = json_decimals - 1; i >= 0; --i, fraction /= 10) digits[i] = static_cast<char>('0' + fraction % 10);
+      int kept = json_decimals;
+      while (digits[kept - 1] == '0') --kept;
+      end = std::copy(digits, digits + kept, end);
+    }
+  }
+  out.append(text, end);
+}
+
+template <class Integer>
+void append_integer(std::string& out, Integer value) {
+  char text[24];
+  out.append(text, std::to_chars(text, text + sizeof text, value).ptr);
+}
+
+void append_vector(std::string& out, const glm::dvec3& v) {
+  out.push_back('[');
+  append_number(out, v.x);
+  out.push_back(',');
+  append_number(out, v.y);
+  out.push_back(',');
+  append_number(out, v.z);
+  out.push_back(']');
+}
+
+void append_rotation(std::string& out, const glm::dquat& q) {
+  out.push_back('[');
+  append_number(out, q.w);
+  out.push_back(',');
+  append_number(out, q.x);
+  out.push_back(',');
+  append_number(out, q.y);
+  out.push_back(',');
+  append_number(out, q.z);
+  out.push_back(']');
+}
+
+// Binary frames (PROTOCOL.md, "Binary frames").
+constexpr char binary_magic[4] = {'S', 'T', 'R', 'F'};
+constexpr std::uint16_t binary_version = 1;
+constexpr std::uint16_t flag_positions = 1;
+constexpr std::size_t binary_header_bytes = 32;
+constexpr std::size_t rotation_bytes = 6;
+constexpr double component_bound = 0.70710678118654752;  // the three smaller components of a unit quaternion
+constexpr double component_steps = 32767.0;              // 15 bits each
+
+template <class Value>
+char* put(char* at, Value value) {
+  std::memcpy(at, &value, sizeof value);
+  return at + sizeof value;
+}
+
+char* put_vector(char* at, const glm::dvec3& v) {
+  at = put(at, static_cast<float>(v.x));
+  at = put(at, static_cast<float>(v.y));
+  return put(at, static_cast<float>(v.z));
+}
+
+// "Smallest three": the index of the largest component in 2 bits and the other three, in w x y z
+// order, in 15 bits each; the largest is made positive (q and -q are one rotation) and recovered
+// from the unit length.
+char* put_rotation(char* at, const glm::dquat& q) {
+  const double c[4] = {q.w, q.x, q.y, q.z};
+  int largest = 0;
+  for (int i = 1; i < 4; ++i) {
+    if (std::abs(c[i]) > std::abs(c[largest])) largest = i;
+  }
+  const double sign = c[largest] < 0.0 ? -1.0 : 1.0;
+  std::uint64_t bits = static_cast<std::uint64_t>(largest);
+  int shift = 2;
+  for (int i = 0; i < 4; ++i) {
+    if (i == largest) continue;
+    const double unit = std::clamp(sign * c[i] / component_bound, -1.0, 1.0);
+    bits |= static_cast<std::uint64_t>(std::lround((unit + 1.0) * 0.5 * component_steps)) << shift;
+    shift += 15;
+  }
+  for (std::size_t byte = 0; byte < rotation_bytes; ++byte) at[byte] = static_cast<char>(bits >> (8 * byte));
+  return at + rotation_bytes;
+}
+
+}  // namespace
+
+WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, FrameEncoding encoding, bool positions)
+    : characters_(std::move(characters)), timing_(timing), encoding_(encoding), positions_(positions) {}
+
+WalkStream::~WalkStream() = default;
+WalkStream::WalkStream(WalkStream&&) noexcept = default;
+WalkStream& WalkStream::operator=(WalkStream&&) noexcept = default;
+
+std::size_t WalkStream::character_count() const { return characters_.size(); }
+
+void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
+  const double time = time_of(frame);
+  for (Character& character : characters_) {
+    character.walk.sample(time, character.pose);
+    if (positions_) motion::forward_kinematics(character.walk.skeleton(), character.pose, character.world);
+  }
+  if (encoding_ == FrameEncoding::json) {
+    write_json(id, frame, out);
+  } else {
+    write_binary(id, frame, out);
+  }
+}
+
+void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& out) {
+  std::size_t bound = 128;
+  for (const Character& character : characters_) {
+    const std::size_t joints = character.pose.local_rotations.size();
+    bound += 64 + json_number_bound * (3 + 4 * joints + (positions_ ? 3 * joints : 0));
+  }
+  out.clear();
+  if (out.capacity() < bound) out.reserve(bound);
+  out.append(R"({"event":"frame","stream":)");
+  append_integer(out, id);
+  out.append(R"(,"seq":)");
+  append_integer(out, frame);
+  out.append(R"(,"time":)");
+  char text[32];
+  out.append(text, std::to_chars(text, text + sizeof text, time_of(frame)).ptr);
+  out.append(R"(,"characters":[)");
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    const Character& character = characters_[c];
+    if (c > 0) out.push_back(',');
+    out.append(R"({"root":)");
+    append_vector(out, character.pose.root_translation);
+    out.append(R"(,"rotations":[)");
+    for (std::size_t j = 0; j < character.pose.local_rotations.size(); ++j) {
+      if (j > 0) out.push_back(',');
+      append_rotation(out, character.pose.local_rotations[j]);
+    }
+    out.push_back(']');
+    if (positions_) {
+      out.append(R"(,"positions":[)");
+      for (std::size_t j = 0; j < character.world.positions.size(); ++j) {
+        if (j > 0) out.push_back(',');
+        append_vector(out, character.world.positions[j]);
+      }
+      out.push_back(']');
+    }
+    out.push_back('}');
+  }
+  out.append("]}");
+}
+
+void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string& out) {
+  std::size_t size = binary_header_bytes;
+  for (const Character& character : characters_) {
+    const std::size_t joints = character.pose.local_rotations.size();
+    size += 2 + 12 + rotation_bytes * joints + (positions_ ? 12 * joints : 0);
+  }
+  out.resize(size);
+  char* at = out.data();
+  at = std::copy(std::begin(binary_magic), std::end(binary_magic), at);
+  at = put(at, binary_version);
+  at = put(at, positions_ ? flag_positions : std::uint16_t{0});
+  at = put(at, id);
+  at = put(at, static_cast<std::uint32_t>(characters_.size()));
+  at = put(at, frame);
+  at = put(at, time_of(frame));
+  for (const Character& character : characters_) {
+    at = put(at, static_cast<std::uint16_t>(character.pose.local_rotations.size()));
+    at = put_vector(at, character.pose.root_translation);
+    for (const glm::dquat& rotation : character.pose.local_rotations) at = put_rotation(at, rotation);
+    if (positions_) {
+      for (const glm::dvec3& position : character.world.positions) at = put_vector(at, position);
+    }
+  }
+}
+
+std::string stream_closed_event(std::uint32_t id, std::string_view reason, const StreamTotals& totals) {
+  std::string event = R"({"event":"stream.closed","stream":)";
+  append_integer(event, id);
+  event.append(R"(,"reason":")").append(reason).append(R"(","frames_sent":)");
+  append_integer(event, totals.frames_sent);
+  event.append(R"(,"frames_dropped":)");
+  append_integer(event, totals.frames_dropped);
+  event.append(R"(,"next_frame":)");
+  append_integer(event, totals.next_frame);
+  event.push_back('}');
+  return event;
+}
+
+}  // namespace strider::protocol

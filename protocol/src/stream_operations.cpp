@@ -1,0 +1,167 @@
+// gait.stream, stream.update and stream.stop: streams of walking frames, kept by the connection.
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fault.h"
+#include "motion_fields.h"
+#include "operations.h"
+#include "stream_character.h"
+#include "walk_fields.h"
+
+namespace strider::protocol {
+namespace {
+
+// Frame numbers stay where a double counts them exactly.
+constexpr double max_frame_number = 9007199254740992.0;  // 2^53
+
+std::uint64_t whole_number_of(const Field& field, double least) {
+  const double value = field.number();
+  if (!(value >= least && value <= max_frame_number && std::floor(value) == value)) {
+    field.reject(joined("expected a whole number from ", Json(least).dump(), " to 2^53"));
+  }
+  return static_cast<std::uint64_t>(value);
+}
+
+StreamHost& host_of(Context& context) {
+  if (context.streams == nullptr) fail(ErrorCode::bad_request, "streams are served only over a connection");
+  return *context.streams;
+}
+
+FrameEncoding encoding_of(const Object& fields) {
+  const auto field = fields.optional("encoding");
+  if (!field) return FrameEncoding::json;
+  const std::string& name = field->string();
+  if (name == "json") return FrameEncoding::json;
+  if (name == "binary") return FrameEncoding::binary;
+  field->reject("expected \"json\" or \"binary\"");
+}
+
+std::vector<WalkStream::Character> characters_of(const Field& field, Context& context) {
+  const Limits& limits = context.options.limits;
+  const std::vector<Field> elements = field.elements();
+  if (elements.empty()) field.reject("expected at least one character");
+  if (elements.size() > limits.max_characters_per_stream) {
+    fail(ErrorCode::limit_exceeded, joined(std::to_string(elements.size()), " characters are more than max_characters_per_stream (",
+                                           std::to_string(limits.max_characters_per_stream), ")"));
+  }
+  std::vector<WalkStream::Character> characters;
+  characters.reserve(elements.size());
+  for (const Field& element : elements) {
+    const Object fields = element.object({"humanoid", "gait", "from_standing", "stop_after", "path", "changes"});
+    const motion::SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+    WalkSpec spec = walk_spec_of(fields, *skeleton, limits);
+    if (spec.changes.size() > limits.max_gait_changes) {
+      fail(ErrorCode::limit_exceeded, joined(element.path(), ": more gait changes than max_gait_changes (",
+                                             std::to_string(limits.max_gait_changes), ")"));
+    }
+    motion::Walk walk = walk_of(skeleton, spec, element.path());
+    characters.emplace_back(fields.required("humanoid").string(), std::move(spec), std::move(walk));
+  }
+  return characters;
+}
+
+Json characters_json(const std::vector<WalkStream::Character>& characters) {
+  Json list = Json::array();
+  Json humanoids = Json::object();
+  for (const WalkStream::Character& character : characters) {
+    list.push_back({{"humanoid", character.humanoid}, {"gait", gait_json(character.spec.gait)}});
+    if (!humanoids.contains(character.humanoid)) {
+      Json joints = Json::array();
+      for (const std::string& name : character.walk.skeleton().joint_names()) joints.push_back(name);
+      humanoids[character.humanoid] = {{"joints", std::move(joints)}};
+    }
+  }
+  return {{"characters", std::move(list)}, {"humanoids", std::move(humanoids)}};
+}
+
+Json totals_json(std::uint32_t id, const StreamTotals& totals) {
+  return {{"stream", id},
+          {"frames_sent", totals.frames_sent},
+          {"frames_dropped", totals.frames_dropped},
+          {"next_frame", totals.next_frame}};
+}
+
+}  // namespace
+
+Json gait_stream(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"characters", "fps", "start_frame", "frames", "encoding", "positions"});
+  StreamHost& host = host_of(context);
+  const Limits& limits = context.options.limits;
+  if (host.stream_count() >= limits.max_streams_per_connection) {
+    fail(ErrorCode::limit_exceeded, joined("the connection already has max_streams_per_connection (",
+                                           std::to_string(limits.max_streams_per_connection), ") streams"));
+  }
+  StreamTiming timing;
+  timing.fps = fps_of(fields, limits);
+  if (const auto start = fields.optional("start_frame")) timing.first_frame = whole_number_of(*start, 0.0);
+  if (const auto frames = fields.optional("frames")) timing.end_frame = timing.first_frame + whole_number_of(*frames, 1.0);
+  const FrameEncoding encoding = encoding_of(fields);
+  const bool positions = fields.boolean_or("positions", false);
+  std::vector<WalkStream::Character> characters = characters_of(fields.required("characters"), context);
+  Json result = {{"stream", 0},
+                 {"fps", timing.fps},
+                 {"start_frame", timing.first_frame},
+                 {"encoding", encoding == FrameEncoding::json ? "json" : "binary"},
+                 {"positions", positions}};
+  if (timing.end_frame) result["end_frame"] = *timing.end_frame;
+  result.update(characters_json(characters));
+  result["stream"] = host.start(std::make_unique<WalkStream>(std::move(characters), timing, encoding, positions));
+  return result;
+}
+
+// The new gait takes over at the first heel strike at or after the stream's next frame (or after the
+// step of an earlier change still taking over), blending over one step. The reply says from when, so
+// that a client resuming the stream elsewhere can give the same change to gait.stream.
+Json stream_update(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"stream", "gait", "character"});
+  const auto id = static_cast<std::uint32_t>(whole_number_of(fields.required("stream"), 0.0));
+  const auto running = host_of(context).find(id);
+  if (!running) fail(ErrorCode::not_found, joined("no stream ", std::to_string(id), " on this connection"));
+  std::vector<WalkStream::Character>& characters = running->stream->characters();
+  std::size_t first = 0;
+  std::size_t end = characters.size();
+  if (const auto character = fields.optional("character")) {
+    first = whole_number_of(*character, 0.0);
+    if (first >= characters.size()) character->reject(joined("the stream has ", std::to_string(characters.size()), " characters"));
+    end = first + 1;
+  }
+  const Field gait_field = fields.required("gait");
+  const Limits& limits = context.options.limits;
+  const double now = running->stream->time_of(running->next_frame);
+  // Every walk is built before any is replaced: a change one character cannot take changes none.
+  std::vector<std::pair<WalkSpec, motion::Walk>> rebuilt;
+  Json changes = Json::array();
+  for (std::size_t c = first; c < end; ++c) {
+    const WalkStream::Character& character = characters[c];
+    if (character.spec.changes.size() >= limits.max_gait_changes) {
+      fail(ErrorCode::limit_exceeded, joined("character ", std::to_string(c), " has had max_gait_changes (",
+                                             std::to_string(limits.max_gait_changes), ") changes"));
+    }
+    WalkSpec spec = character.spec;
+    const motion::GaitChange change{std::max(now, character.walk.changes_from()),
+                                    gait_of(gait_field, character.walk.skeleton().body_height())};
+    spec.changes.push_back(change);
+    motion::Walk walk = walk_of(character.walk.shared_skeleton(), spec, "$.gait");
+    changes.push_back({{"character", c}, {"time", change.time}, {"gait", gait_field.value()}});
+    rebuilt.emplace_back(std::move(spec), std::move(walk));
+  }
+  for (std::size_t c = first; c < end; ++c) {
+    characters[c].spec = std::move(rebuilt[c - first].first);
+    characters[c].walk = std::move(rebuilt[c - first].second);
+  }
+  return {{"stream", id}, {"next_frame", running->next_frame}, {"changes", std::move(changes)}};
+}
+
+Json stream_stop(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"stream"});
+  const auto id = static_cast<std::uint32_t>(whole_number_of(fields.required("stream"), 0.0));
+  const auto totals = host_of(context).stop(id);
+  if (!totals) fail(ErrorCode::not_found, joined("no stream ", std::to_string(id), " on this connection"));
+  return totals_json(id, *totals);
+}
+
+}  // namespace strider::protocol

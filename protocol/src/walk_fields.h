@@ -1,0 +1,42 @@
+#pragma once
+// Reading a walk from a request: its gait, how it begins and ends, its ground path and its gait
+// changes; shared by gait.sample, export.bvh and the streams.
+
+#include <optional>
+#include <vector>
+
+#include "fields.h"
+#include "strider/motion/curve.h"
+#include "strider/motion/gait_parameters.h"
+#include "strider/motion/walk.h"
+#include "strider/protocol/options.h"
+
+namespace strider::protocol {
+
+// Everything a walk is built from but the humanoid: building it again gives the same walk.
+struct WalkSpec {
+  motion::ResolvedGait gait;
+  std::optional<motion::Curve<2>> path;
+  motion::WalkEnds ends;
+  std::vector<motion::GaitChange> changes;
+};
+
+// A time of a walk, which may be before 0 (a walk from standing stands until then); limit_exceeded
+// further from 0 than max_seconds.
+double time_of(const Field& field, const Limits& limits);
+
+// The field "fps": above 0, limit_exceeded above max_fps.
+double fps_of(const Object& fields, const Limits& limits);
+
+// A "gait" object's parameters resolved for a humanoid of `body_height`; bad_request naming `field`.
+motion::ResolvedGait gait_of(const Field& field, double body_height);
+
+// The fields "gait", "from_standing", "stop_after", "path" and "changes" of `fields`.
+WalkSpec walk_spec_of(const Object& fields, const motion::Skeleton& skeleton, const Limits& limits);
+
+// The walk of `spec`; a walk the library refuses is blamed on the field at `path` (the walk's object).
+motion::Walk walk_of(const motion::SharedSkeleton& skeleton, const WalkSpec& spec, const std::string& path);
+
+Json gait_json(const motion::ResolvedGait& gait);
+
+}  // namespace strider::protocol

@@ -1,0 +1,512 @@
+#include "session.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <boost/asio.hpp>
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <boost/beast/websocket.hpp>
+
+namespace strider::server {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using asio::awaitable;
+using boost::system::error_code;
+using Clock = std::chrono::steady_clock;
+using State = Server::State;
+
+auto with_error(error_code& ec) { return asio::redirect_error(asio::use_awaitable, ec); }
+
+Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+
+constexpr auto late_tick = std::chrono::milliseconds(5);
+constexpr auto slow_reader_grace = std::chrono::seconds(1);  // to send a slow reader its closed events
+
+enum class Payload { text, binary };
+
+// Why a connection ends: the client left, or the server winds it down.
+enum class Ending { client, shutdown, slow_reader, idle };
+
+std::string_view reason_of(Ending ending) {
+  switch (ending) {
+    case Ending::client: return "closed";
+    case Ending::shutdown: return "shutdown";
+    case Ending::slow_reader: return "slow_reader";
+    case Ending::idle: return "idle";
+  }
+  return "closed";
+}
+
+struct StreamState {
+  StreamState(const asio::any_io_executor& executor, std::uint32_t stream_id, std::unique_ptr<protocol::WalkStream> walk)
+      : id(stream_id), stream(std::move(walk)), next_frame(stream->timing().first_frame), ticker(executor) {}
+
+  // A frame waiting for the writer has been made, so counts as sent unless a newer one replaces it.
+  protocol::StreamTotals totals() const { return {sent + (queued ? 1u : 0u), dropped, next_frame}; }
+
+  std::uint32_t id;
+  std::unique_ptr<protocol::WalkStream> stream;
+  std::uint64_t next_frame;
+  Clock::time_point first_due;  // when the first frame was due
+  std::string pending;          // the newest frame, waiting for the writer while `queued`
+  std::string writing;          // the frame being written; the two swap, so frames allocate nothing
+  bool queued = false;
+  bool ended = false;
+  std::uint64_t sent = 0;
+  std::uint64_t dropped = 0;
+  asio::steady_timer ticker;
+};
+
+// A reply or event (text), or the frame waiting in a stream.
+struct Outgoing {
+  std::string text;
+  std::shared_ptr<StreamState> frame;
+};
+
+// Waits until woken: a timer that never expires by itself, cancelled to wake its waiter.
+class Signal {
+ public:
+  explicit Signal(const asio::any_io_executor& executor) : timer_(executor, Clock::time_point::max()) {}
+  awaitable<void> wait() {
+    timer_.expires_at(Clock::time_point::max());
+    error_code ignored;
+    co_await timer_.async_wait(with_error(ignored));
+  }
+  void notify() { timer_.cancel(); }
+
+ private:
+  asio::steady_timer timer_;
+};
+
+class Session : public protocol::StreamHost, public std::enable_shared_from_this<Session> {
+ public:
+  Session(std::shared_ptr<State> state, asio::any_io_executor executor)
+      : state_(std::move(state)),
+        executor_(std::move(executor)),
+        wake_writer_(executor_),
+        room_(executor_),
+        writer_finished_(executor_),
+        idle_timer_(executor_),
+        hard_deadline_(executor_),
+        last_activity_(Clock::now()) {}
+  ~Session() override = default;
+
+  // Serves the connection until it ends.
+  awaitable<void> run() {
+    const std::shared_ptr<Session> self = shared_from_this();
+    const Connection connection(*state_, [weak = weak_from_this(), executor = executor_] {
+      asio::post(executor, [weak] {
+        if (const auto session = weak.lock()) session->wind_down(Ending::shutdown);
+      });
+    });
+    if (state_->shutting_down) wind_down(Ending::shutdown);
+    asio::co_spawn(executor_, [](std::shared_ptr<Session> session) -> awaitable<void> { co_await session->write_messages(); }(self),
+                   asio::detached);
+    asio::co_spawn(executor_, [](std::shared_ptr<Session> session) -> awaitable<void> { co_await session->watch_idle(); }(self),
+                   asio::detached);
+    co_await read_requests();
+    wind_down(Ending::client);
+    while (!writer_done_) co_await writer_finished_.wait();
+    hard_deadline_.cancel();
+    idle_timer_.cancel();
+  }
+
+  std::size_t stream_count() const override { return streams_.size(); }
+
+  std::uint32_t start(std::unique_ptr<protocol::WalkStream> walk) override {
+    const std::uint32_t id = state_->next_stream++;
+    auto stream = std::make_shared<StreamState>(executor_, id, std::move(walk));
+    stream->first_due = Clock::now();
+    streams_.emplace(id, stream);
+    state_->metrics.stream_started();
+    asio::co_spawn(executor_,
+                   [](std::shared_ptr<Session> session, std::shared_ptr<StreamState> s) -> awaitable<void> {
+                     co_await session->tick(std::move(s));
+                   }(shared_from_this(), stream),
+                   asio::detached);
+    return id;
+  }
+
+  std::optional<Running> find(std::uint32_t id) override {
+    const auto found = streams_.find(id);
+    if (found == streams_.end()) return std::nullopt;
+    return Running{found->second->stream.get(), found->second->next_frame};
+  }
+
+  std::optional<protocol::StreamTotals> stop(std::uint32_t id) override {
+    const auto found = streams_.find(id);
+    if (found == streams_.end()) return std::nullopt;
+    const protocol::StreamTotals totals = found->second->totals();
+    end_stream(*found->second, std::nullopt);  // the reply to stream.stop is its last word
+    return totals;
+  }
+
+ protected:
+  // Reads and answers requests until the client leaves or the connection winds down.
+  virtual awaitable<void> read_requests() = 0;
+  virtual awaitable<error_code> write(std::string_view message, Payload payload) = 0;
+  // After everything queued is written: ends the connection in its transport's way.
+  virtual awaitable<void> close(Ending ending) = 0;
+  // Ends the connection at once, failing whatever is pending on it.
+  virtual void abort() = 0;
+
+  State& state() { return *state_; }
+  bool winding_down() const { return ending_.has_value(); }
+
+  std::string answer(std::string_view request) {
+    last_activity_ = Clock::now();
+    return state_->answer(request, this);
+  }
+
+  // Queues a reply or an event; these are never dropped.
+  void send(std::string message) {
+    reply_bytes_ += message.size();
+    queued(static_cast<std::int64_t>(message.size()));
+    enqueue({std::move(message), nullptr});
+  }
+
+  // Waits while too many reply bytes wait to be written; false when the connection winds down.
+  awaitable<bool> wait_for_room() {
+    while (reply_bytes_ > state_->limits().max_queued_bytes && !ending_) co_await room_.wait();
+    co_return !ending_;
+  }
+
+ private:
+  void enqueue(Outgoing outgoing) {
+    if (!behind_since_) behind_since_ = Clock::now();
+    queue_.push_back(std::move(outgoing));
+    wake_writer_.notify();
+  }
+
+  void queued(std::int64_t bytes) {
+    queued_bytes_ += bytes;
+    state_->metrics.queued(bytes);
+  }
+
+  awaitable<void> write_messages() {
+    for (;;) {
+      if (queue_.empty()) {
+        behind_since_.reset();
+        if (ending_) break;
+        co_await wake_writer_.wait();
+        continue;
+      }
+      Outgoing next = std::move(queue_.front());
+      queue_.pop_front();
+      error_code ec;
+      if (next.frame) {
+        StreamState& stream = *next.frame;
+        stream.writing.swap(stream.pending);
+        stream.queued = false;
+        const bool binary = stream.stream->encoding() == protocol::FrameEncoding::binary;
+        ec = co_await write(stream.writing, binary ? Payload::binary : Payload::text);
+        queued(-static_cast<std::int64_t>(stream.writing.size()));
+        if (!ec) {
+          ++stream.sent;
+          state_->metrics.frame_sent();
+        }
+      } else {
+        ec = co_await write(next.text, Payload::text);
+        reply_bytes_ -= next.text.size();
+        queued(-static_cast<std::int64_t>(next.text.size()));
+        room_.notify();
+      }
+      if (ec) {
+        broken_ = true;
+        wind_down(Ending::client);
+        abort();
+        break;
+      }
+    }
+    if (!broken_) co_await close(*ending_);
+    queued(-queued_bytes_);
+    writer_done_ = true;
+    writer_finished_.notify();
+  }
+
+  // Sends the stream's frames at their times until it ends. A tick later than a whole frame skips
+  // to the frame now due: a stream keeps to the clock, and what it skips counts as dropped.
+  awaitable<void> tick(std::shared_ptr<StreamState> stream) {
+    const protocol::StreamTiming& timing = stream->stream->timing();
+    for (;;) {
+      const auto due = stream->first_due + seconds(static_cast<double>(stream->next_frame - timing.first_frame) / timing.fps);
+      stream->ticker.expires_at(due);
+      error_code ec;
+      co_await stream->ticker.async_wait(with_error(ec));
+      if (stream->ended) co_return;
+      if (timing.end_frame && stream->next_frame >= *timing.end_frame) {
+        end_stream(*stream, "finished");
+        co_return;
+      }
+      const auto now = Clock::now();
+      if (now - due > late_tick) state_->metrics.late_tick();
+      auto overdue = static_cast<std::uint64_t>(std::chrono::duration<double>(now - due).count() * timing.fps);
+      if (timing.end_frame) overdue = std::min(overdue, *timing.end_frame - 1 - stream->next_frame);
+      if (overdue > 0) {
+        stream->next_frame += overdue;
+        stream->dropped += overdue;
+        state_->metrics.frames_dropped(overdue);
+      }
+      push_frame(*stream);
+      ++stream->next_frame;
+      if (behind_since_ && now - *behind_since_ > seconds(state_->limits().slow_reader_seconds)) {
+        log(*state_, LogLevel::warning, "closing a connection that stayed behind its streams");
+        state_->metrics.slow_reader_closed();
+        wind_down(Ending::slow_reader);
+        co_return;
+      }
+    }
+  }
+
+  void push_frame(StreamState& stream) {
+    const auto stale = static_cast<std::int64_t>(stream.queued ? stream.pending.size() : 0);
+    stream.stream->write_frame(stream.id, stream.next_frame, stream.pending);
+    queued(static_cast<std::int64_t>(stream.pending.size()) - stale);
+    if (stream.queued) {
+      ++stream.dropped;  // the stale frame is replaced where it waits
+      state_->metrics.frames_dropped(1);
+      return;
+    }
+    stream.queued = true;
+    enqueue({{}, streams_.at(stream.id)});
+  }
+
+  // Ends a stream, its closed event (when there is one to send) saying why.
+  void end_stream(StreamState& stream, std::optional<std::string_view> reason) {
+    if (stream.ended) return;
+    stream.ended = true;
+    stream.ticker.cancel();
+    if (reason) send(protocol::stream_closed_event(stream.id, *reason, stream.totals()));
+    state_->metrics.stream_ended();
+    last_activity_ = Clock::now();
+    const std::uint32_t id = stream.id;
+    streams_.erase(id);  // may destroy `stream`
+  }
+
+  // Starts winding the connection down: its streams end, the writer sends what is queued and then
+  // closes, and whatever is still pending is cut off after a deadline.
+  void wind_down(Ending ending) {
+    if (ending_) return;
+    ending_ = ending;
+    const auto reason = ending == Ending::client ? std::nullopt : std::optional(reason_of(ending));
+    while (!streams_.empty()) end_stream(*streams_.begin()->second, reason);
+    wake_writer_.notify();
+    room_.notify();
+    idle_timer_.cancel();
+    hard_deadline_.expires_after(ending == Ending::slow_reader ? slow_reader_grace : state_->options.drain_timeout);
+    hard_deadline_.async_wait([self = shared_from_this()](error_code ec) {
+      if (!ec && !self->writer_done_) self->abort();
+    });
+  }
+
+  // A connection with no request and no stream for idle_timeout_seconds is closed.
+  awaitable<void> watch_idle() {
+    const auto idle = seconds(state_->limits().idle_timeout_seconds);
+    while (!ending_) {
+      idle_timer_.expires_at(last_activity_ + idle);
+      error_code ec;
+      co_await idle_timer_.async_wait(with_error(ec));
+      if (ending_) break;
+      if (!streams_.empty()) {
+        last_activity_ = Clock::now();
+      } else if (Clock::now() - last_activity_ >= idle) {
+        log(*state_, LogLevel::debug, "closing an idle connection");
+        wind_down(Ending::idle);
+      }
+    }
+  }
+
+  std::shared_ptr<State> state_;
+  asio::any_io_executor executor_;
+  std::deque<Outgoing> queue_;
+  std::size_t reply_bytes_ = 0;    // of replies and events in the queue
+  std::int64_t queued_bytes_ = 0;  // of everything waiting, frames too
+  std::map<std::uint32_t, std::shared_ptr<StreamState>> streams_;
+  std::optional<Clock::time_point> behind_since_;  // since when the writer has had work without a break
+  std::optional<Ending> ending_;
+  bool broken_ = false;  // a write failed
+  bool writer_done_ = false;
+  Signal wake_writer_;
+  Signal room_;
+  Signal writer_finished_;
+  asio::steady_timer idle_timer_;
+  asio::steady_timer hard_deadline_;
+  Clock::time_point last_activity_;
+};
+
+std::string error_reply(std::string_view code, std::string_view message) {
+  std::string reply = R"({"id":null,"ok":false,"error":{"code":")";
+  reply.append(code).append(R"(","message":")").append(message).append(R"("}})");
+  return reply;
+}
+
+class TcpSession final : public Session {
+ public:
+  TcpSession(std::shared_ptr<State> state, tcp::socket socket)
+      : Session(std::move(state), socket.get_executor()), socket_(std::move(socket)) {}
+
+ private:
+  awaitable<void> read_requests() override {
+    const std::size_t limit = state().limits().max_message_bytes;
+    std::string pending;
+    bool discarding = false;  // within a line already refused as too long
+    std::vector<char> chunk(64 * 1024);
+    while (co_await wait_for_room()) {
+      error_code ec;
+      const std::size_t n = co_await socket_.async_read_some(asio::buffer(chunk), with_error(ec));
+      if (ec) {
+        if (ec != asio::error::eof && ec != asio::error::operation_aborted && !winding_down()) {
+          log(state(), LogLevel::debug, "TCP connection ended: " + ec.message());
+        }
+        co_return;
+      }
+      pending.append(chunk.data(), n);
+      // The replies to every whole line read so far go out as one message: pipelined requests cost
+      // one system call per read, not one per request.
+      std::string replies;
+      std::size_t start = 0;
+      for (std::size_t end; (end = pending.find('\n', start)) != std::string::npos; start = end + 1) {
+        if (discarding) {
+          discarding = false;
+          continue;
+        }
+        std::string_view line(pending.data() + start, end - start);
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+        if (!replies.empty()) replies.push_back('\n');
+        replies.append(answer(line));
+      }
+      pending.erase(0, start);
+      if (!replies.empty()) send(std::move(replies));
+      if (pending.size() > limit) {
+        pending.clear();
+        if (!discarding) {
+          discarding = true;
+          log(state(), LogLevel::warning, "a TCP request over the message limit was refused");
+          send(error_reply("limit_exceeded", "a request line is over the limit of " + std::to_string(limit) + " bytes"));
+        }
+      }
+    }
+  }
+
+  awaitable<error_code> write(std::string_view message, Payload payload) override {
+    error_code ec;
+    if (payload == Payload::text) {
+      const std::array<asio::const_buffer, 2> line = {asio::buffer(message), asio::buffer("\n", 1)};
+      co_await asio::async_write(socket_, line, with_error(ec));
+    } else {
+      std::array<char, 5> prefix{};
+      const auto length = static_cast<std::uint32_t>(message.size());
+      std::memcpy(prefix.data() + 1, &length, sizeof length);  // little-endian, as frames are
+      const std::array<asio::const_buffer, 2> frame = {asio::buffer(prefix), asio::buffer(message)};
+      co_await asio::async_write(socket_, frame, with_error(ec));
+    }
+    co_return ec;
+  }
+
+  awaitable<void> close(Ending) override {
+    error_code ignored;
+    socket_.shutdown(tcp::socket::shutdown_send, ignored);
+    socket_.close(ignored);
+    co_return;
+  }
+
+  void abort() override {
+    error_code ignored;
+    socket_.close(ignored);
+  }
+
+  tcp::socket socket_;
+};
+
+class WebSocketSession final : public Session {
+ public:
+  WebSocketSession(std::shared_ptr<State> state, websocket::stream<beast::tcp_stream> ws)
+      : Session(std::move(state), ws.get_executor()), ws_(std::move(ws)) {}
+
+ private:
+  awaitable<void> read_requests() override {
+    while (co_await wait_for_room()) {
+      beast::flat_buffer buffer;
+      error_code ec;
+      co_await ws_.async_read(buffer, with_error(ec));
+      if (ec) {
+        if (ec != websocket::error::closed && ec != asio::error::operation_aborted && !winding_down()) {
+          log(state(), LogLevel::debug, "WebSocket connection ended: " + ec.message());
+        }
+        co_return;
+      }
+      if (!ws_.got_text()) {
+        send(error_reply("bad_json", "requests are text messages"));
+        continue;
+      }
+      send(answer(beast::buffers_to_string(buffer.data())));
+    }
+  }
+
+  awaitable<error_code> write(std::string_view message, Payload payload) override {
+    ws_.text(payload == Payload::text);
+    error_code ec;
+    co_await ws_.async_write(asio::buffer(message), with_error(ec));
+    co_return ec;
+  }
+
+  awaitable<void> close(Ending ending) override {
+    websocket::close_reason reason(websocket::close_code::normal);
+    if (ending == Ending::shutdown) reason = websocket::close_reason(websocket::close_code::going_away, "shutdown");
+    if (ending == Ending::slow_reader) reason = websocket::close_reason(websocket::close_code::policy_error, "slow_reader");
+    if (ending == Ending::idle) reason = websocket::close_reason(websocket::close_code::normal, "idle");
+    error_code ec;
+    if (ws_.is_open()) co_await ws_.async_close(reason, with_error(ec));
+  }
+
+  void abort() override {
+    error_code ignored;
+    beast::get_lowest_layer(ws_).socket().close(ignored);
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+};
+
+}  // namespace
+
+awaitable<void> serve_tcp(std::shared_ptr<State> state, tcp::socket socket) {
+  if (state->connections >= state->limits().max_connections) {
+    error_code ec;
+    const std::string refusal = error_reply("overloaded", "too many connections") + "\n";
+    co_await asio::async_write(socket, asio::buffer(refusal), with_error(ec));
+    log(*state, LogLevel::warning, "connection limit reached: refused a TCP client");
+    co_return;
+  }
+  co_await std::make_shared<TcpSession>(std::move(state), std::move(socket))->run();
+}
+
+awaitable<void> serve_websocket(std::shared_ptr<State> state, beast::tcp_stream stream, http::request<http::string_body> request) {
+  websocket::stream<beast::tcp_stream> ws(std::move(stream));
+  beast::get_lowest_layer(ws).expires_never();
+  websocket::stream_base::timeout timeout = websocket::stream_base::timeout::suggested(beast::role_type::server);
+  timeout.keep_alive_pings = true;  // a client that only reads a stream sends nothing, but answers pings
+  ws.set_option(timeout);
+  ws.read_message_max(state->limits().max_message_bytes);
+  error_code ec;
+  co_await ws.async_accept(request, with_error(ec));
+  if (ec) co_return;
+  co_await std::make_shared<WebSocketSession>(std::move(state), std::move(ws))->run();
+}
+
+}  // namespace strider::server
