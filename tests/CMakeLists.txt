@@ -30,7 +30,7 @@ target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_
 catch_discover_tests(document_tests)
 
 find_package(Threads REQUIRED)
-add_executable(protocol_tests protocol/service_test.cpp)
+add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp)
 target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents
   nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
 target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
@@ -38,7 +38,7 @@ catch_discover_tests(protocol_tests)
 
 # Replaces global operator new to count allocations, so it is a program of its own.
 add_executable(no_allocation_tests no_allocation_test.cpp)
-target_link_libraries(no_allocation_tests PRIVATE strider_test_main strider::motion strider::warnings)
+target_link_libraries(no_allocation_tests PRIVATE strider_test_main strider::motion strider::protocol strider::warnings)
 catch_discover_tests(no_allocation_tests)
 
 add_executable(cli_tests cli/strider_cli_test.cpp)

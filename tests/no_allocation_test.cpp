@@ -14,6 +14,8 @@
 #include "strider/motion/pose.h"
 #include "strider/motion/timed_curve.h"
 #include "strider/motion/walk.h"
+#include "strider/protocol/service.h"
+#include "strider/protocol/stream.h"
 
 namespace {
 std::atomic<long> allocations{0};
@@ -171,4 +173,32 @@ TEST_CASE("keyframed motion frames allocate nothing", "[keyframed]") {
     forward_kinematics(*little, pose, world);
   }
   CHECK(allocations.load() == before);
+}
+
+// Stream frames: made through the protocol, as the server makes them.
+
+TEST_CASE("a stream's frames allocate nothing once its buffer has held one", "[stream]") {
+  strider::protocol::Service service;
+  class Host final : public strider::protocol::StreamHost {
+   public:
+    std::size_t stream_count() const override { return stream ? 1 : 0; }
+    std::uint32_t start(std::unique_ptr<strider::protocol::WalkStream> started) override {
+      stream = std::move(started);
+      return 1;
+    }
+    std::optional<Running> find(std::uint32_t) override { return std::nullopt; }
+    std::optional<strider::protocol::StreamTotals> stop(std::uint32_t) override { return std::nullopt; }
+    std::unique_ptr<strider::protocol::WalkStream> stream;
+  } host;
+  for (const char* encoding : {"json", "binary"}) {
+    const std::string request = std::string(R"({"op":"gait.stream","fps":60,"positions":true,"encoding":")")
+                                    .append(encoding)
+                                    .append(R"(","characters":[{"humanoid":"Little"},{"humanoid":"Little","from_standing":true}]})");
+    REQUIRE(service.answer(request, &host).outcome == "ok");
+    std::string frame;
+    host.stream->write_frame(1, 0, frame);
+    const long before = allocations.load();
+    for (std::uint64_t n = 1; n < 600; ++n) host.stream->write_frame(1, n, frame);
+    CHECK(allocations.load() == before);
+  }
 }

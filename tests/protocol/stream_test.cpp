@@ -1,0 +1,296 @@
+// gait.stream, stream.update and stream.stop through the service, with a stand-in for the
+// connection that keeps the streams; and the JSON and binary frame encodings.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <catch2/catch.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <nlohmann/json.hpp>
+
+#include "strider/protocol/service.h"
+#include "strider/protocol/stream.h"
+
+using namespace strider::protocol;
+using json = nlohmann::json;
+
+namespace {
+
+// Keeps streams as a connection would, its clock advanced by hand.
+class Host final : public StreamHost {
+ public:
+  std::size_t stream_count() const override { return streams.size(); }
+  std::uint32_t start(std::unique_ptr<WalkStream> stream) override {
+    const std::uint32_t id = next_id++;
+    next_frame[id] = stream->timing().first_frame;
+    streams.emplace(id, std::move(stream));
+    return id;
+  }
+  std::optional<Running> find(std::uint32_t id) override {
+    const auto found = streams.find(id);
+    if (found == streams.end()) return std::nullopt;
+    return Running{found->second.get(), next_frame[id]};
+  }
+  std::optional<StreamTotals> stop(std::uint32_t id) override {
+    if (streams.erase(id) == 0) return std::nullopt;
+    return StreamTotals{next_frame[id], 0, next_frame[id]};
+  }
+
+  // The stream's frame `frame`, as the connection would send it.
+  std::string frame(std::uint32_t id, std::uint64_t frame) {
+    std::string out;
+    streams.at(id)->write_frame(id, frame, out);
+    return out;
+  }
+
+  std::map<std::uint32_t, std::unique_ptr<WalkStream>> streams;
+  std::map<std::uint32_t, std::uint64_t> next_frame;
+  std::uint32_t next_id = 7;
+};
+
+json call(Service& service, Host& host, const json& request) {
+  const Answer answer = service.answer(request.dump(), &host);
+  INFO(answer.reply);
+  return json::parse(answer.reply);
+}
+
+json result_of(Service& service, Host& host, const json& request) {
+  const json reply = call(service, host, request);
+  INFO(reply.dump());
+  REQUIRE(reply.at("ok") == true);
+  return reply.at("result");
+}
+
+json error_of(Service& service, Host& host, const json& request) {
+  const json reply = call(service, host, request);
+  INFO(reply.dump());
+  REQUIRE(reply.at("ok") == false);
+  return reply.at("error");
+}
+
+json stream_request(json characters = json::array({{{"humanoid", "Little"}}})) {
+  return {{"id", 1}, {"op", "gait.stream"}, {"fps", 60}, {"characters", std::move(characters)}};
+}
+
+template <class T>
+T read_at(const std::string& bytes, std::size_t offset) {
+  T value;
+  std::memcpy(&value, bytes.data() + offset, sizeof value);
+  return value;
+}
+
+// A binary frame's rotation at `offset`, as PROTOCOL.md says to decode it.
+glm::dquat decode_rotation(const std::string& bytes, std::size_t offset) {
+  std::uint64_t bits = 0;
+  for (int i = 0; i < 6; ++i) bits |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[offset + i])) << (8 * i);
+  const int largest = static_cast<int>(bits & 3u);
+  double c[4] = {};
+  double sum = 0.0;
+  int shift = 2;
+  for (int i = 0; i < 4; ++i) {
+    if (i == largest) continue;
+    const double unit = static_cast<double>((bits >> shift) & 0x7fffu) / 32767.0 * 2.0 - 1.0;
+    c[i] = unit * std::sqrt(0.5);
+    sum += c[i] * c[i];
+    shift += 15;
+  }
+  c[largest] = std::sqrt(std::max(0.0, 1.0 - sum));
+  return {c[0], c[1], c[2], c[3]};
+}
+
+json without_stream(const std::string& frame) {
+  json parsed = json::parse(frame);
+  parsed.erase("stream");
+  return parsed;
+}
+
+}  // namespace
+
+TEST_CASE("gait.stream starts a stream whose frames are the walk's poses at frame / fps", "[protocol][stream]") {
+  Service service;
+  Host host;
+  const json started = result_of(service, host, stream_request());
+  CHECK(started.at("stream") == 7);
+  CHECK(started.at("start_frame") == 0);
+  CHECK(started.at("encoding") == "json");
+  CHECK(started.at("humanoids").at("Little").at("joints").size() == 25);
+  REQUIRE(started.at("characters").size() == 1);
+
+  const json sampled = result_of(service, host,
+                                 {{"op", "gait.sample"}, {"humanoid", "Little"}, {"from", 0.5}, {"to", 0.5}, {"fps", 60}});
+  const json frame = json::parse(host.frame(7, 30));
+  CHECK(frame.at("event") == "frame");
+  CHECK(frame.at("stream") == 7);
+  CHECK(frame.at("seq") == 30);
+  CHECK(frame.at("time").get<double>() == Approx(0.5));
+  const json& expected = sampled.at("frames")[0];
+  const json& character = frame.at("characters")[0];
+  for (int axis = 0; axis < 3; ++axis) {
+    CHECK(character.at("root")[axis].get<double>() == Approx(expected.at("root")[axis].get<double>()).margin(1e-6));
+  }
+  REQUIRE(character.at("rotations").size() == 25);
+  for (std::size_t joint = 0; joint < 25; ++joint) {
+    for (int i = 0; i < 4; ++i) {
+      CHECK(character.at("rotations")[joint][i].get<double>() ==
+            Approx(expected.at("rotations")[joint][i].get<double>()).margin(1e-6));
+    }
+  }
+}
+
+TEST_CASE("a stream started at frame N sends the same frames as one running from 0", "[protocol][stream]") {
+  Service service;
+  Host host;
+  const json characters = json::array({{{"humanoid", "Little"}, {"path", {{0, 0}, {0, 5}, {4, 9}}}},
+                                       {{"humanoid", "Little"}, {"gait", {{"velocity", 4}}}, {"from_standing", true}}});
+  result_of(service, host, stream_request(characters));
+  json resumed = stream_request(characters);
+  resumed["start_frame"] = 90;
+  resumed["encoding"] = "binary";
+  json unbroken = stream_request(characters);
+  unbroken["encoding"] = "binary";
+  result_of(service, host, resumed);
+  result_of(service, host, unbroken);
+  for (std::uint64_t frame : {90u, 91u, 150u}) {
+    const std::string a = host.frame(8, frame);
+    const std::string b = host.frame(9, frame);
+    CHECK(a.substr(12) == b.substr(12));  // all but the magic, version, flags and stream id
+  }
+  // And frames may be taken in any order.
+  const std::string later = host.frame(9, 150);
+  host.frame(9, 3);
+  CHECK(host.frame(9, 150) == later);
+}
+
+TEST_CASE("binary frames carry the JSON frame's values, rotations within their quantisation", "[protocol][stream]") {
+  Service service;
+  Host host;
+  json request = stream_request(json::array({{{"humanoid", "Little"}}, {{"humanoid", "Little"}, {"path", {{3, 0}, {3, 1}}}}}));
+  request["positions"] = true;
+  result_of(service, host, request);
+  request["encoding"] = "binary";
+  result_of(service, host, request);
+  const json text = json::parse(host.frame(7, 41));
+  const std::string binary = host.frame(8, 41);
+
+  REQUIRE(binary.size() == 32 + 2 * (2 + 12 + 25 * 6 + 25 * 12));
+  CHECK(binary.substr(0, 4) == "STRF");
+  CHECK(read_at<std::uint16_t>(binary, 4) == 1);
+  CHECK(read_at<std::uint16_t>(binary, 6) == 1);  // positions
+  CHECK(read_at<std::uint32_t>(binary, 8) == 8);
+  CHECK(read_at<std::uint32_t>(binary, 12) == 2);
+  CHECK(read_at<std::uint64_t>(binary, 16) == 41);
+  CHECK(read_at<double>(binary, 24) == Approx(41.0 / 60.0));
+  std::size_t at = 32;
+  for (const json& character : text.at("characters")) {
+    REQUIRE(read_at<std::uint16_t>(binary, at) == 25);
+    at += 2;
+    for (int axis = 0; axis < 3; ++axis, at += 4) {
+      CHECK(read_at<float>(binary, at) == Approx(character.at("root")[axis].get<double>()).margin(1e-5));
+    }
+    for (std::size_t joint = 0; joint < 25; ++joint, at += 6) {
+      const json& r = character.at("rotations")[joint];
+      const glm::dquat expected(r[0].get<double>(), r[1].get<double>(), r[2].get<double>(), r[3].get<double>());
+      const glm::dquat decoded = decode_rotation(binary, at);
+      CHECK(std::abs(glm::dot(expected, decoded)) == Approx(1.0).margin(1e-8));  // within about 1e-4 rad
+    }
+    for (std::size_t joint = 0; joint < 25; ++joint) {
+      for (int axis = 0; axis < 3; ++axis, at += 4) {
+        CHECK(read_at<float>(binary, at) == Approx(character.at("positions")[joint][axis].get<double>()).margin(1e-5));
+      }
+    }
+  }
+  CHECK(at == binary.size());
+}
+
+TEST_CASE("stream.update changes the gait from the next frame on, without a jump", "[protocol][stream]") {
+  Service service;
+  Host host;
+  json request = stream_request();
+  request["fps"] = 100;
+  const double old_velocity = result_of(service, host, request).at("characters")[0].at("gait").at("velocity").get<double>();
+  host.next_frame[7] = 150;
+  const json updated = result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"velocity", 7.5}}}});
+  CHECK(updated.at("next_frame") == 150);
+  REQUIRE(updated.at("changes").size() == 1);
+  const double change_time = updated.at("changes")[0].at("time").get<double>();
+  CHECK(change_time == Approx(1.5));
+
+  const auto root_z = [&](std::uint64_t frame) {
+    return json::parse(host.frame(7, frame)).at("characters")[0].at("root")[2].get<double>();
+  };
+  const double old_speed = (root_z(140) - root_z(100)) / 0.4;
+  double fastest_step = 0.0;
+  for (std::uint64_t frame = 140; frame < 400; ++frame) fastest_step = std::max(fastest_step, root_z(frame + 1) - root_z(frame));
+  CHECK(fastest_step < 1.5 * 7.5 / 100.0);  // no frame jumps further than the faster walk's stride allows
+  const double new_speed = (root_z(600) - root_z(400)) / 2.0;
+  CHECK(old_speed == Approx(old_velocity).epsilon(0.05));
+  CHECK(new_speed == Approx(7.5).epsilon(0.05));
+
+  // A stream started with the change replays the updated one.
+  json replay = stream_request(json::array({{{"humanoid", "Little"}, {"changes", {{{"time", change_time}, {"gait", {{"velocity", 7.5}}}}}}}}));
+  replay["fps"] = 100;
+  const json replayed = result_of(service, host, replay);
+  for (std::uint64_t frame : {100u, 170u, 300u}) {
+    CHECK(without_stream(host.frame(replayed.at("stream").get<std::uint32_t>(), frame)) == without_stream(host.frame(7, frame)));
+  }
+}
+
+TEST_CASE("stream.update and stream.stop name a running stream; a failed update changes nothing", "[protocol][stream]") {
+  Service service;
+  Host host;
+  result_of(service, host, stream_request());
+  const std::string before = host.frame(7, 300);
+  CHECK(error_of(service, host, {{"op", "stream.update"}, {"stream", 99}, {"gait", json::object()}}).at("code") == "not_found");
+  const json refused = error_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"velocity", -1}}}});
+  CHECK(refused.at("code") == "bad_request");
+  CHECK(refused.at("field") == "$.gait");
+  CHECK(error_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"character", 1}, {"gait", json::object()}})
+            .at("field") == "$.character");
+  CHECK(host.frame(7, 300) == before);
+
+  host.next_frame[7] = 12;
+  const json stopped = result_of(service, host, {{"op", "stream.stop"}, {"stream", 7}});
+  CHECK(stopped.at("stream") == 7);
+  CHECK(stopped.at("next_frame") == 12);
+  CHECK(host.streams.empty());
+  CHECK(error_of(service, host, {{"op", "stream.stop"}, {"stream", 7}}).at("code") == "not_found");
+}
+
+TEST_CASE("gait.stream refuses bad characters, rates and encodings, and streams without a connection", "[protocol][stream]") {
+  Limits limits;
+  limits.max_characters_per_stream = 2;
+  limits.max_streams_per_connection = 1;
+  Service service(ServiceOptions{limits, std::nullopt, std::nullopt});
+  Host host;
+  const auto refused = [&](json request) { return error_of(service, host, request); };
+
+  CHECK(refused(stream_request(json::array({{{"humanoid", "Nobody"}}}))).at("code") == "not_found");
+  CHECK(refused(stream_request(json::array())).at("field") == "$.characters");
+  CHECK(refused(stream_request(json::array({{{"humanoid", "Little"}, {"legs", 3}}}))).at("field") == "$.characters[0].legs");
+  CHECK(refused(stream_request(json::array({{{"humanoid", "Little"}, {"path", {{0, 0}}}}}))).at("field") ==
+        "$.characters[0].path");
+  CHECK(refused(stream_request(json::array({{{"humanoid", "Little"}}, {{"humanoid", "Little"}}, {{"humanoid", "Little"}}})))
+            .at("code") == "limit_exceeded");
+  json request = stream_request();
+  request["fps"] = 1000;
+  CHECK(refused(request).at("code") == "limit_exceeded");
+  request["fps"] = 60;
+  request["encoding"] = "xml";
+  CHECK(refused(request).at("field") == "$.encoding");
+  request["encoding"] = "binary";
+  request["start_frame"] = 1.5;
+  CHECK(refused(request).at("field") == "$.start_frame");
+  request.erase("start_frame");
+  request["frames"] = 0;
+  CHECK(refused(request).at("field") == "$.frames");
+  CHECK(host.streams.empty());
+
+  request.erase("frames");
+  result_of(service, host, request);
+  CHECK(refused(request).at("code") == "limit_exceeded");  // one stream per connection here
+  const json without_connection = json::parse(service.handle(stream_request().dump()));
+  CHECK(without_connection.at("error").at("code") == "bad_request");
+}
