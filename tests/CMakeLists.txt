@@ -63,6 +63,16 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 add_executable(striderd_tests server/striderd_test.cpp)
 target_link_libraries(striderd_tests PRIVATE strider_test_main Boost::headers Threads::Threads
                                              nlohmann_json::nlohmann_json strider::warnings)
-target_compile_definitions(striderd_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
+target_compile_definitions(striderd_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 add_dependencies(striderd_tests striderd)
-catch_discover_tests(striderd_tests)
+# Their traffic is logged and then held against the schemas.
+set(STRIDER_TRAFFIC_LOG "${CMAKE_CURRENT_BINARY_DIR}/striderd_traffic.jsonl")
+add_test(NAME striderd_traffic_log_cleared COMMAND ${CMAKE_COMMAND} -E rm -f "${STRIDER_TRAFFIC_LOG}")
+set_tests_properties(striderd_traffic_log_cleared PROPERTIES FIXTURES_SETUP striderd_traffic_cleared)
+catch_discover_tests(striderd_tests PROPERTIES
+  ENVIRONMENT "STRIDER_TRAFFIC_LOG=${STRIDER_TRAFFIC_LOG}"
+  FIXTURES_REQUIRED striderd_traffic_cleared
+  FIXTURES_SETUP striderd_traffic)
+add_test(NAME striderd_traffic_matches_schemas
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_traffic.py "${STRIDER_TRAFFIC_LOG}")
+set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIRED striderd_traffic)

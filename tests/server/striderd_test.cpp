@@ -1,9 +1,15 @@
 // Runs the real striderd on free loopback ports and talks to it over TCP, HTTP and WebSocket.
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <mutex>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -79,6 +85,7 @@ class Daemon {
   }
 
   unsigned short tcp_port() const { return tcp_port_; }
+  pid_t pid() const { return pid_; }
   unsigned short http_port() const { return http_port_; }
 
  private:
@@ -88,46 +95,161 @@ class Daemon {
   unsigned short http_port_ = 0;
 };
 
-class TcpClient {
+// With STRIDER_TRAFFIC_LOG set, every JSON message sent and received is appended to that file, one
+// {"transport", "kind", "op", "message"} per line, for proto/check_traffic.py to hold against the
+// schemas. Binary frames are decoded by the tests themselves.
+class Traffic {
  public:
-  explicit TcpClient(unsigned short port) : socket_(io_) { socket_.connect({asio::ip::make_address("127.0.0.1"), port}); }
-  void send(const std::string& text) { asio::write(socket_, asio::buffer(text)); }
+  static void record(const char* transport, const char* kind, const json& op, const json& message) {
+    static const char* path = std::getenv("STRIDER_TRAFFIC_LOG");
+    if (path == nullptr) return;
+    const std::string line =
+        json({{"transport", transport}, {"kind", kind}, {"op", op}, {"message", message}}).dump() + "\n";
+    static std::mutex mutex;
+    const std::lock_guard lock(mutex);
+    const int fd = ::open(path, O_WRONLY | O_APPEND | O_CREAT, 0644);
+    if (fd < 0) return;
+    [[maybe_unused]] const auto written = ::write(fd, line.data(), line.size());  // one write: whole lines
+    ::close(fd);
+  }
+};
+
+// A message from the server: a JSON text, or a binary frame.
+struct Message {
+  bool binary = false;
+  std::string bytes;
+  json text() const { return json::parse(bytes); }
+};
+
+// What both transports do: send requests, read replies, events and frames in the order they come.
+class Client {
+ public:
+  virtual ~Client() = default;
+  virtual void send(const std::string& text) = 0;
+  virtual Message next() = 0;
+
+  void send_request(const json& request) {
+    if (request.contains("id") && request.contains("op")) ops_[request["id"].dump()] = request["op"];
+    send(request.dump() + (line_framed() ? "\n" : ""));
+  }
+  // The next message, which must be JSON; recorded as a reply of its request's operation, or an event.
   json read() {
-    const std::size_t n = asio::read_until(socket_, buffer_, '\n');
-    std::string line(asio::buffers_begin(buffer_.data()), asio::buffers_begin(buffer_.data()) + static_cast<std::ptrdiff_t>(n));
-    buffer_.consume(n);
-    return json::parse(line);
+    const Message message = next();
+    REQUIRE_FALSE(message.binary);
+    json value = message.text();
+    if (value.contains("event")) {
+      if (recorded_events_++ < 40 || value["event"] != "frame") Traffic::record(name(), "event", nullptr, value);
+    } else {
+      const auto op = value.contains("id") ? ops_.find(value["id"].dump()) : ops_.end();
+      Traffic::record(name(), "reply", op == ops_.end() ? json(nullptr) : op->second, value);
+    }
+    return value;
   }
   json call(const json& request) {
-    send(request.dump() + "\n");
+    send_request(request);
     return read();
   }
+  // The reply to `request`, reading past any stream frames and events before it.
+  json call_past_frames(const json& request) {
+    send_request(request);
+    for (;;) {
+      const Message message = next();
+      if (message.binary) continue;
+      json value = message.text();
+      if (value.contains("event")) continue;
+      const auto op = ops_.find(value["id"].dump());
+      Traffic::record(name(), "reply", op == ops_.end() ? json(nullptr) : op->second, value);
+      return value;
+    }
+  }
+
+ protected:
+  virtual const char* name() const = 0;
+  virtual bool line_framed() const = 0;
 
  private:
+  std::map<std::string, json> ops_;
+  int recorded_events_ = 0;
+};
+
+class TcpClient final : public Client {
+ public:
+  explicit TcpClient(unsigned short port) : socket_(io_) { socket_.connect({asio::ip::make_address("127.0.0.1"), port}); }
+  void send(const std::string& text) override { asio::write(socket_, asio::buffer(text)); }
+  Message next() override {
+    if (buffer_.size() == 0) asio::read(socket_, buffer_, asio::transfer_at_least(1));
+    const char first = *asio::buffers_begin(buffer_.data());
+    if (first == '\0') {
+      if (buffer_.size() < 5) asio::read(socket_, buffer_, asio::transfer_at_least(5 - buffer_.size()));
+      std::uint32_t length = 0;
+      asio::buffer_copy(asio::buffer(&length, 4), buffer_.data() + 1);
+      buffer_.consume(5);
+      if (buffer_.size() < length) asio::read(socket_, buffer_, asio::transfer_at_least(length - buffer_.size()));
+      Message message{true, std::string(asio::buffers_begin(buffer_.data()), asio::buffers_begin(buffer_.data()) + length)};
+      buffer_.consume(length);
+      return message;
+    }
+    const std::size_t n = asio::read_until(socket_, buffer_, '\n');
+    Message message{false, std::string(asio::buffers_begin(buffer_.data()),
+                                       asio::buffers_begin(buffer_.data()) + static_cast<std::ptrdiff_t>(n - 1))};
+    buffer_.consume(n);
+    return message;
+  }
+  tcp::socket& socket() { return socket_; }
+
+ private:
+  const char* name() const override { return "tcp"; }
+  bool line_framed() const override { return true; }
+
   asio::io_context io_;
   tcp::socket socket_;
   asio::streambuf buffer_;
 };
 
-class WebSocketClient {
+class WebSocketClient final : public Client {
  public:
   explicit WebSocketClient(unsigned short port) : ws_(io_) {
     beast::get_lowest_layer(ws_).connect({asio::ip::make_address("127.0.0.1"), port});
     ws_.handshake("127.0.0.1", "/ws");
   }
-  json call(const json& request) {
+  void send(const std::string& text) override {
     ws_.text(true);
-    ws_.write(asio::buffer(request.dump()));
+    ws_.write(asio::buffer(text));
+  }
+  Message next() override {
     beast::flat_buffer buffer;
     ws_.read(buffer);
-    return json::parse(beast::buffers_to_string(buffer.data()));
+    return {!ws_.got_text(), beast::buffers_to_string(buffer.data())};
   }
   websocket::stream<beast::tcp_stream>& stream() { return ws_; }
 
  private:
+  const char* name() const override { return "websocket"; }
+  bool line_framed() const override { return false; }
+
   asio::io_context io_;
   websocket::stream<beast::tcp_stream> ws_;
 };
+
+// The header fields of a binary frame (PROTOCOL.md, "Binary frames").
+struct BinaryFrame {
+  std::uint32_t stream = 0;
+  std::uint32_t characters = 0;
+  std::uint64_t seq = 0;
+  double time = 0.0;
+};
+
+BinaryFrame binary_frame(const Message& message) {
+  REQUIRE(message.binary);
+  REQUIRE(message.bytes.size() >= 32);
+  REQUIRE(message.bytes.substr(0, 4) == "STRF");
+  BinaryFrame frame;
+  std::memcpy(&frame.stream, message.bytes.data() + 8, 4);
+  std::memcpy(&frame.characters, message.bytes.data() + 12, 4);
+  std::memcpy(&frame.seq, message.bytes.data() + 16, 8);
+  std::memcpy(&frame.time, message.bytes.data() + 24, 8);
+  return frame;
+}
 
 http::response<http::string_body> get(unsigned short port, const std::string& target) {
   asio::io_context io;
@@ -140,6 +262,30 @@ http::response<http::string_body> get(unsigned short port, const std::string& ta
   http::response<http::string_body> response;
   http::read(stream, buffer, response);
   return response;
+}
+
+// The process's resident memory, KiB.
+long resident_kib(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+const std::string stick_xml =
+    "<Humanoid><name>Stick</name><Joint name=\"HumanoidRoot\" center=\"0 1 0\">"
+    "<Joint name=\"skullbase\" center=\"0 1.7 0\"/></Joint></Humanoid>";
+
+json little_walkers(int count) {
+  json characters = json::array();
+  for (int i = 0; i < count; ++i) characters.push_back({{"humanoid", "Little"}, {"path", {{3.0 * i, 0}, {3.0 * i, 1}}}});
+  return characters;
+}
+
+json stream_request(int fps, json characters = little_walkers(1)) {
+  return {{"id", "stream"}, {"op", "gait.stream"}, {"fps", fps}, {"characters", std::move(characters)}};
 }
 
 int run(const std::string& arguments) {
@@ -252,8 +398,7 @@ TEST_CASE("striderd loads the models directory and loads files only from it", "[
   std::filesystem::create_directories(directory);
   {
     std::ofstream file(directory / "stick.xml");
-    file << "<Humanoid><name>Stick</name><Joint name=\"HumanoidRoot\" center=\"0 1 0\">"
-            "<Joint name=\"skullbase\" center=\"0 1.7 0\"/></Joint></Humanoid>\n";
+    file << stick_xml << "\n";
   }
   Daemon daemon({"--models", directory.string()});
   TcpClient tcp(daemon.tcp_port());
@@ -264,4 +409,196 @@ TEST_CASE("striderd loads the models directory and loads files only from it", "[
   const json escape = tcp.call({{"op", "humanoid.load"}, {"name", "x"}, {"file", "../etc/passwd"}});
   CHECK(escape["error"]["code"] == "bad_request");
   std::filesystem::remove_all(directory);
+}
+
+TEST_CASE("every operation answers over TCP and WebSocket, and each fault has its error", "[server]") {
+  Daemon daemon({"--token", "secret"});
+  std::ifstream wave_file(STRIDER_MODELS_DIR "/wave.motion.json");
+  const json wave = json::parse(wave_file);
+  TcpClient tcp(daemon.tcp_port());
+  WebSocketClient ws(daemon.http_port());
+  for (Client* client : {static_cast<Client*>(&tcp), static_cast<Client*>(&ws)}) {
+    const auto ok = [client](const json& request) {
+      const json reply = client->call_past_frames(request);
+      INFO(request.dump() << " -> " << reply.dump());
+      CHECK(reply["id"] == request["id"]);
+      CHECK(reply["ok"] == true);
+      return reply["result"];
+    };
+    const auto fails = [client](const json& request, const std::string& code) {
+      const json reply = client->call_past_frames(request);
+      INFO(request.dump() << " -> " << reply.dump());
+      CHECK(reply["ok"] == false);
+      CHECK(reply["error"]["code"] == code);
+    };
+    ok({{"id", 1}, {"op", "server.info"}});
+    ok({{"id", 2}, {"op", "humanoid.list"}});
+    ok({{"id", 3}, {"op", "humanoid.describe"}, {"humanoid", "Little"}});
+    ok({{"id", 4}, {"op", "humanoid.load"}, {"name", "Stick"}, {"xml", stick_xml}, {"token", "secret"}});
+    ok({{"id", 5}, {"op", "humanoid.unload"}, {"humanoid", "Stick"}, {"token", "secret"}});
+    ok({{"id", 6}, {"op", "pose.fk"}, {"humanoid", "Little"}, {"rotations", {{"l_hip", {0.7071068, 0.7071068, 0, 0}}}}});
+    ok({{"id", 7}, {"op", "ik.solve"}, {"humanoid", "Little"}, {"chain", "left_arm"},
+        {"goal", {{"kind", "position"}, {"position", {1.1, 5.8, 1.4}}}}});
+    ok({{"id", 8}, {"op", "gait.sample"}, {"humanoid", "Little"}, {"to", 0.2}, {"fps", 10}, {"positions", true}});
+    ok({{"id", 9}, {"op", "motion.sample"}, {"humanoid", "Little"}, {"motion", wave}, {"fps", 4}});
+    ok({{"id", 10}, {"op", "export.bvh"}, {"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}});
+    const json started = ok({{"id", 11}, {"op", "gait.stream"}, {"fps", 30}, {"characters", little_walkers(2)}});
+    ok({{"id", 12}, {"op", "stream.update"}, {"stream", started["stream"]}, {"gait", {{"velocity", 4}}}});
+    ok({{"id", 13}, {"op", "stream.stop"}, {"stream", started["stream"]}});
+    ok({{"id", 14}, {"op", "gait.stream"}, {"fps", 60}, {"frames", 3}, {"positions", true}, {"characters", little_walkers(1)}});
+    for (int events = 0; events < 4;) events += client->read().contains("event") ? 1 : 0;  // 3 frames, then "finished"
+
+    fails({{"id", 20}, {"op", "humanoid.describe"}, {"humanoid", "Nobody"}}, "not_found");
+    fails({{"id", 21}, {"op", "pose.fk"}, {"humanoid", "Little"}, {"root", {1, "x", 0}}}, "bad_request");
+    fails({{"id", 22}, {"op", "no.such.op"}}, "unknown_op");
+    fails({{"id", 23}, {"op", "gait.sample"}, {"humanoid", "Little"}, {"to", 1}, {"fps", 1000}}, "limit_exceeded");
+    fails({{"id", 24}, {"op", "humanoid.unload"}, {"humanoid", "Little"}}, "unauthorized");
+    fails({{"id", 25}, {"op", "stream.stop"}, {"stream", 123456}}, "not_found");
+    client->send(std::string("{\"id\": 26, \"op\": ") + (client == &tcp ? "\n" : ""));
+    CHECK(client->read()["error"]["code"] == "bad_json");
+    CHECK(client->call({{"id", 27}, {"op", "server.info"}})["ok"] == true);
+  }
+}
+
+TEST_CASE("a stream at 60 fps sends consecutive frames at their simulation times, over TCP and WebSocket", "[server][stream]") {
+  Daemon daemon;
+  TcpClient tcp(daemon.tcp_port());
+  json request = stream_request(60);
+  request["frames"] = 30;
+  const json started = tcp.call(request);
+  REQUIRE(started["ok"] == true);
+  const auto begun = std::chrono::steady_clock::now();
+  for (int seq = 0; seq < 30; ++seq) {
+    const json frame = tcp.read();
+    CHECK(frame["event"] == "frame");
+    CHECK(frame["stream"] == started["result"]["stream"]);
+    CHECK(frame["seq"] == seq);
+    CHECK(frame["time"].get<double>() == Approx(seq / 60.0));
+  }
+  // Paced by the clock: the 30th frame is due 29/60 s after the first.
+  CHECK(std::chrono::steady_clock::now() - begun >= std::chrono::milliseconds(29 * 1000 / 60 - 20));
+  const json closed = tcp.read();
+  CHECK(closed["event"] == "stream.closed");
+  CHECK(closed["reason"] == "finished");
+  CHECK(closed["frames_sent"] == 30);
+  CHECK(closed["frames_dropped"] == 0);
+  CHECK(closed["next_frame"] == 30);
+
+  WebSocketClient ws(daemon.http_port());
+  request["encoding"] = "binary";
+  request["start_frame"] = 600;
+  request["characters"] = little_walkers(3);
+  const json binary = ws.call(request);
+  REQUIRE(binary["ok"] == true);
+  for (std::uint64_t seq = 600; seq < 630; ++seq) {
+    const BinaryFrame frame = binary_frame(ws.next());
+    CHECK(frame.stream == binary["result"]["stream"]);
+    CHECK(frame.characters == 3);
+    CHECK(frame.seq == seq);
+    CHECK(frame.time == Approx(seq / 60.0));
+  }
+  CHECK(ws.read()["reason"] == "finished");
+}
+
+TEST_CASE("stream.update changes a running stream's speed without a jump", "[server][stream]") {
+  Daemon daemon;
+  TcpClient tcp(daemon.tcp_port());
+  const json started = tcp.call(stream_request(60, json::array({{{"humanoid", "Little"}}})));
+  REQUIRE(started["ok"] == true);
+  const double old_velocity = started["result"]["characters"][0]["gait"]["velocity"];
+  std::map<std::uint64_t, double> root_z;
+  const auto read_frames = [&](int count) {
+    for (int i = 0; i < count;) {
+      const json message = tcp.read();
+      if (message.contains("event") && message["event"] == "frame") {
+        root_z[message["seq"]] = message["characters"][0]["root"][2];
+        ++i;
+      }
+    }
+  };
+  read_frames(20);
+  tcp.send_request({{"id", "faster"}, {"op", "stream.update"}, {"stream", started["result"]["stream"]}, {"gait", {{"velocity", 2 * old_velocity}}}});
+  read_frames(150);
+  // Frames of the reply's time, consecutive and never further apart than the faster walk allows.
+  std::uint64_t previous = root_z.begin()->first;
+  for (auto it = std::next(root_z.begin()); it != root_z.end(); previous = it->first, ++it) {
+    CHECK(it->first == previous + 1);
+    CHECK(it->second - root_z[previous] < 1.5 * 2 * old_velocity / 60.0);
+    CHECK(it->second - root_z[previous] > 0.0);
+  }
+  const std::uint64_t last = root_z.rbegin()->first;
+  CHECK((root_z[last] - root_z[last - 30]) * 2.0 == Approx(2 * old_velocity).epsilon(0.1));
+  tcp.call_past_frames({{"id", "stop"}, {"op", "stream.stop"}, {"stream", started["result"]["stream"]}});
+}
+
+TEST_CASE("resuming a stream from frame N gives the frames of the unbroken stream", "[server][stream]") {
+  Daemon daemon;
+  const json characters = json::array({{{"humanoid", "Little"}, {"from_standing", true}},
+                                       {{"humanoid", "Little"}, {"changes", {{{"time", 0.3}, {"gait", {{"velocity", 4}}}}}}}});
+  std::vector<json> unbroken;
+  {
+    TcpClient tcp(daemon.tcp_port());
+    json request = stream_request(120, characters);
+    request["frames"] = 60;
+    REQUIRE(tcp.call(request)["ok"] == true);
+    for (int i = 0; i < 60; ++i) unbroken.push_back(tcp.read());
+  }
+  WebSocketClient ws(daemon.http_port());  // another connection, another transport
+  json request = stream_request(120, characters);
+  request["start_frame"] = 40;
+  request["frames"] = 20;
+  REQUIRE(ws.call(request)["ok"] == true);
+  for (int seq = 40; seq < 60; ++seq) {
+    json resumed = ws.read();
+    json expected = unbroken[seq];
+    resumed.erase("stream");
+    expected.erase("stream");
+    CHECK(resumed == expected);
+  }
+}
+
+TEST_CASE("a slow reader loses stale frames and is closed, in bounded memory, while another keeps its rate", "[server][stream]") {
+  Daemon daemon({"--slow-reader-seconds", "1"});
+  TcpClient slow(daemon.tcp_port());
+  json big = stream_request(60, little_walkers(2000));
+  big["encoding"] = "binary";
+  REQUIRE(slow.call(big)["ok"] == true);  // about 330 kB per frame, 20 MB/s, never read
+  const long memory_before = resident_kib(daemon.pid());
+
+  WebSocketClient steady(daemon.http_port());
+  json small = stream_request(60);
+  small["frames"] = 60;
+  REQUIRE(steady.call(small)["ok"] == true);
+  for (int seq = 0; seq < 60; ++seq) CHECK(steady.read()["seq"] == seq);
+  const json closed = steady.read();
+  CHECK(closed["frames_dropped"] == 0);
+  CHECK(resident_kib(daemon.pid()) - memory_before < 64 * 1024);
+
+  // The slow reader was closed: what it finds at the end of its stream is the reason.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string metrics = get(daemon.http_port(), "/metrics").body();
+  CHECK_THAT(metrics, Catch::Matchers::Contains("strider_slow_readers_closed_total 1"));
+  CHECK_THAT(metrics, Catch::Matchers::Contains("strider_streams 0"));
+  CHECK_THAT(metrics, !Catch::Matchers::Contains("strider_frames_dropped_total 0\n"));
+  boost::system::error_code ec;
+  for (int messages = 0; !ec && messages < 100000; ++messages) {
+    asio::streambuf sink;
+    asio::read(slow.socket(), sink, asio::transfer_at_least(1), ec);
+  }
+  CHECK(ec == asio::error::eof);
+}
+
+TEST_CASE("SIGTERM ends each stream with a closed event saying shutdown", "[server][stream]") {
+  Daemon daemon;
+  TcpClient tcp(daemon.tcp_port());
+  REQUIRE(tcp.call(stream_request(30))["ok"] == true);
+  CHECK(tcp.read()["event"] == "frame");
+  std::thread stopper([&] { CHECK(daemon.stop() == 0); });
+  json message;
+  do {
+    message = tcp.read();
+  } while (message["event"] == "frame");
+  stopper.join();
+  CHECK(message["event"] == "stream.closed");
+  CHECK(message["reason"] == "shutdown");
 }
