@@ -7,10 +7,11 @@ Every example in PROTOCOL.md is a fenced block whose info string says what it is
     ```json reply OP          its success reply: must validate against schemas/OP.reply.json
     ```json error [OP]        a failure reply: must validate against schemas/envelope.error.json
     ```json bad-request OP    a request the server refuses: must NOT validate against schemas/OP.request.json
+    ```json event NAME        a stream event: must validate against schemas/stream.NAME.json (frame, closed)
 
 A ```json block without one of these tags is an error, so no example goes unchecked. Also checked: every
 schema is valid draft 2020-12 (check_schema) and every $ref in it resolves; each operation has its
-schema pair and at least one request and one reply example; a reply or error right after a request
+schema pair and at least one request and one reply example; each event has an example; a reply or error right after a request
 (the next fenced block) echoes its id, and a reply there is of the request's operation; every error code
 has an example. Exits 1, naming each failure.
 
@@ -37,9 +38,11 @@ SPEC = PROTO / "PROTOCOL.md"
 SCHEMAS = PROTO / "schemas"
 OPS = [
     "server.info", "humanoid.list", "humanoid.describe", "humanoid.load", "humanoid.unload",
-    "pose.fk", "ik.solve", "gait.sample", "motion.sample", "export.bvh",
+    "pose.fk", "ik.solve", "gait.sample", "motion.sample", "export.bvh", "gait.stream", "stream.update",
+    "stream.stop",
 ]
-SHARED = ["common.json", "envelope.error.json", "motion-document.json"]
+EVENTS = {"frame": "stream.frame.json", "closed": "stream.closed.json"}
+SHARED = ["common.json", "envelope.error.json", "motion-document.json", *EVENTS.values()]
 
 failures = []
 
@@ -163,10 +166,12 @@ def extract_examples():
         kind, op = (tag[0] if tag else None), (tag[1] if len(tag) > 1 else None)
         well_formed = (
             (kind in ("request", "reply", "bad-request") and len(tag) == 2 and op in OPS)
-            or (kind == "error" and len(tag) <= 2 and (op is None or op in OPS)))
+            or (kind == "error" and len(tag) <= 2 and (op is None or op in OPS))
+            or (kind == "event" and len(tag) == 2 and op in EVENTS))
         if not well_formed:
             fail(f"PROTOCOL.md:{start}", f"```json block tagged {' '.join(tag)!r}: expected 'request OP', "
-                                         f"'reply OP', 'error [OP]' or 'bad-request OP' with OP one of {', '.join(OPS)}")
+                                         f"'reply OP', 'error [OP]' or 'bad-request OP' with OP one of {', '.join(OPS)}, "
+                                         f"or 'event NAME' with NAME one of {', '.join(EVENTS)}")
             continue
         examples.append((start, block, kind, op, "\n".join(body)))
     return examples
@@ -189,6 +194,7 @@ def main():
     validators = make_validators(schemas)
 
     seen = {(kind, op): 0 for kind in ("request", "reply") for op in OPS}
+    seen.update({("event", name): 0 for name in EVENTS})
     codes_seen = set()
     previous = None  # (request, op, line, block) of the last request or bad-request example
     examples = extract_examples()
@@ -200,14 +206,19 @@ def main():
             fail(where, f"not valid JSON: {error}")
             previous = None
             continue
-        schema = "envelope.error.json" if kind == "error" else f"{op}.{'reply' if kind == 'reply' else 'request'}.json"
+        if kind == "event":
+            schema = EVENTS[op]
+        elif kind == "error":
+            schema = "envelope.error.json"
+        else:
+            schema = f"{op}.{'reply' if kind == 'reply' else 'request'}.json"
         error = best_match(validators[schema].iter_errors(message))
         if kind == "bad-request":
             if error is None:
                 fail(where, f"expected {schema} to refuse this request, but it validates")
         elif error is not None:
             fail(where, f"does not match {schema}: at {json_path(error)}: {error.message}")
-        if kind in ("request", "reply"):
+        if kind in ("request", "reply", "event"):
             seen[(kind, op)] += 1
         if isinstance(message, dict):
             if kind in ("request", "bad-request") and message.get("op") != op:
