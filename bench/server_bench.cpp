@@ -1,6 +1,8 @@
 // bench_server: striderd over loopback. Starts its own striderd on free ports and stops it. The
 // figures: ik.solve requests per second over one pipelining TCP connection and over one pipelining
-// WebSocket, and the unloaded TCP round trip (p50, p99). Streams are not served yet.
+// WebSocket, and the unloaded TCP round trip (p50, p99); and how many walking characters one grouped
+// stream carries at 60 fps, JSON and binary, with every frame arriving (no sequence gap) and the
+// 99th percentile of frame lateness within 5 ms, against in-process generation of the same frames.
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -8,9 +10,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "strider/motion/default_humanoid.h"
+#include "strider/motion/gait_parameters.h"
+#include "strider/motion/walk.h"
+#include "timing.h"
 
 #include <boost/asio.hpp>
 #include <boost/beast.hpp>
@@ -40,7 +50,8 @@ struct Daemon {
     if (pid == 0) {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
-      execl(STRIDERD, STRIDERD, "--port", "0", "--log-level", "error", static_cast<char*>(nullptr));
+      execl(STRIDERD, STRIDERD, "--port", "0", "--log-level", "error", "--max-characters-per-stream", "40000",
+            "--max-message-bytes", "16777216", static_cast<char*>(nullptr));
       _exit(127);
     }
     close(out[1]);
@@ -132,6 +143,156 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
+// Reads a stream's messages off a TCP connection: JSON lines, and binary frames (0x00, u32 length, bytes).
+class StreamReader {
+ public:
+  explicit StreamReader(tcp::socket& socket) : socket_(socket), buffer_(1 << 24) {}
+
+  // The next message: binary or not, and its bytes (valid until the next call).
+  std::string_view next(bool& binary) {
+    for (;;) {
+      const std::size_t available = end_ - begin_;
+      if (available > 0 && buffer_[begin_] == '\0') {
+        if (available >= 5) {
+          std::uint32_t length = 0;
+          std::memcpy(&length, &buffer_[begin_ + 1], 4);
+          if (available >= 5 + length) {
+            binary = true;
+            const std::string_view message(&buffer_[begin_ + 5], length);
+            begin_ += 5 + length;
+            return message;
+          }
+          reserve(5 + length);
+        }
+      } else if (available > 0) {
+        const void* newline = std::memchr(&buffer_[begin_ + scanned_], '\n', available - scanned_);
+        if (newline != nullptr) {
+          const std::size_t length = static_cast<const char*>(newline) - &buffer_[begin_];
+          binary = false;
+          const std::string_view message(&buffer_[begin_], length);
+          begin_ += length + 1;
+          scanned_ = 0;
+          return message;
+        }
+        scanned_ = available;
+        reserve(available + 1);
+      }
+      fill();
+    }
+  }
+
+ private:
+  void reserve(std::size_t bytes) {
+    if (begin_ + bytes <= buffer_.size()) return;
+    std::memmove(buffer_.data(), &buffer_[begin_], end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    if (bytes > buffer_.size()) buffer_.resize(bytes * 2);
+  }
+  void fill() {
+    if (end_ == buffer_.size()) reserve(buffer_.size() - begin_ + 1);
+    end_ += socket_.read_some(asio::buffer(&buffer_[end_], buffer_.size() - end_));
+  }
+
+  tcp::socket& socket_;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0;
+  std::size_t end_ = 0;
+  std::size_t scanned_ = 0;  // of the line at begin_, bytes already searched for its newline
+};
+
+constexpr double stream_fps = 60.0;
+constexpr int trial_frames = 180;  // 3 s at 60 fps
+constexpr double late_limit_ms = 5.0;
+
+struct StreamTrial {
+  int characters = 0;
+  int frames_received = 0;
+  double late_p99_ms = 0.0;
+  std::size_t bytes_per_frame = 0;
+  bool sustained() const { return frames_received == trial_frames && late_p99_ms <= late_limit_ms; }
+};
+
+std::string stream_request(int characters, bool binary) {
+  std::string request = R"({"op":"gait.stream","fps":60,"frames":)" + std::to_string(trial_frames) + R"(,"encoding":")" +
+                        (binary ? "binary" : "json") + R"(","characters":[)";
+  for (int c = 0; c < characters; ++c) {
+    if (c > 0) request.push_back(',');
+    const std::string x = std::to_string(3 * (c % 100));
+    const std::string z = std::to_string(10 * (c / 100));
+    request.append(R"({"humanoid":"Little","path":[[)").append(x).append(",").append(z).append("],[").append(x).append(",");
+    request.append(std::to_string(10 * (c / 100) + 1)).append("]]}");
+  }
+  return request.append("]}\n");
+}
+
+// One stream of `characters` walkers at 60 fps over TCP, read as fast as it comes. A frame's
+// lateness is its arrival after its due time, the due times fixed by the earliest-arriving frame.
+StreamTrial stream_trial(unsigned short port, int characters, bool binary) {
+  asio::io_context io;
+  tcp::socket socket(io);
+  socket.connect({asio::ip::make_address("127.0.0.1"), port});
+  asio::write(socket, asio::buffer(stream_request(characters, binary)));
+  StreamReader reader(socket);
+  bool is_binary = false;
+  reader.next(is_binary);  // the reply
+  StreamTrial trial;
+  trial.characters = characters;
+  std::vector<double> arrival_minus_due;
+  std::uint64_t expected = 0;
+  for (;;) {
+    const std::string_view message = reader.next(is_binary);
+    const double now = std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
+    std::uint64_t seq = 0;
+    if (is_binary) {
+      std::memcpy(&seq, message.data() + 16, 8);
+    } else if (message.find(R"("event":"frame")") == 1) {
+      seq = std::strtoull(message.data() + message.find(R"("seq":)") + 6, nullptr, 10);
+    } else {
+      break;  // stream.closed
+    }
+    if (seq != expected) break;  // a gap: frames were dropped
+    ++expected;
+    ++trial.frames_received;
+    trial.bytes_per_frame = message.size();
+    arrival_minus_due.push_back(now - 1000.0 * static_cast<double>(seq) / stream_fps);
+  }
+  if (!arrival_minus_due.empty()) {
+    const double base = *std::min_element(arrival_minus_due.begin(), arrival_minus_due.end());
+    for (double& late : arrival_minus_due) late -= base;
+    std::sort(arrival_minus_due.begin(), arrival_minus_due.end());
+    trial.late_p99_ms = arrival_minus_due[arrival_minus_due.size() * 99 / 100];
+  }
+  return trial;
+}
+
+// The largest count of the ladder a stream sustains, climbing until one fails.
+StreamTrial most_sustained(unsigned short port, bool binary, const std::vector<int>& ladder) {
+  StreamTrial best;
+  for (int characters : ladder) {
+    const StreamTrial trial = stream_trial(port, characters, binary);
+    std::printf("  %s stream of %5d characters: %3d of %d frames in order, lateness p99 %.2f ms, %zu bytes a frame\n",
+                binary ? "binary" : "JSON  ", characters, trial.frames_received, trial_frames, trial.late_p99_ms,
+                trial.bytes_per_frame);
+    if (!trial.sustained()) break;
+    best = trial;
+  }
+  return best;
+}
+
+// Character-frames per second of in-process generation: one walk sampled on one thread, as a
+// stream's characters are.
+double inprocess_frames_per_second() {
+  const strider::motion::SharedSkeleton little = strider::motion::little_humanoid();
+  const auto walk = strider::motion::Walk::build(little, strider::motion::resolve_gait({}, little->body_height()).value()).value();
+  strider::motion::Pose pose(*little);
+  auto sample = [&](std::size_t i) { walk.sample(static_cast<double>(i) / stream_fps, pose); };
+  const std::size_t calls = strider::bench::calls_per_run(sample);
+  std::vector<double> ns;
+  for (int run = 0; run < strider::bench::run_count; ++run) ns.push_back(strider::bench::time_run(sample, calls));
+  return 1e9 / strider::bench::median(ns);
+}
+
 }  // namespace
 
 int main() {
@@ -154,4 +315,17 @@ int main() {
   std::printf("figure tcp_ik_p50_us %.1f us\n", p50);
   std::printf("figure tcp_ik_p99_us %.1f us\n", p99);
   std::printf("figure ws_ik_req_per_s %.0f requests/s\n", median(ws_rates));
+
+  std::printf("one grouped stream at 60 fps over TCP, %d frames a trial (sustained: every frame in order, p99 lateness <= %.0f ms)\n",
+              trial_frames, late_limit_ms);
+  const StreamTrial json = most_sustained(daemon.tcp_port, false, {250, 500, 1000, 1500, 2000, 3000, 4000});
+  const StreamTrial binary = most_sustained(daemon.tcp_port, true, {1000, 2500, 5000, 7500, 10000, 15000, 20000});
+  const double inprocess = inprocess_frames_per_second();
+  const double served = binary.characters * stream_fps;
+  std::printf("in-process generation: %.0f character-frames/s on one thread; the binary stream served %.0f\n", inprocess, served);
+  std::printf("figure stream_chars_60fps_json %d characters\n", json.characters);
+  std::printf("figure stream_chars_60fps_binary %d characters\n", binary.characters);
+  std::printf("figure binary_bytes_per_char_frame %.1f bytes\n",
+              binary.characters > 0 ? static_cast<double>(binary.bytes_per_frame + 5) / binary.characters : 0.0);
+  std::printf("figure server_vs_inprocess %.2f x\n", served / inprocess);
 }

@@ -143,7 +143,8 @@ Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const Reso
     glm::dvec3 toe_off_ankle;
     glm::dquat toe_off_foot;
     walk.planted_foot(side, 0.0, walk.toe_off_rise_, toe_off_ankle, toe_off_foot);
-    walk.swing_[side].span = 2.0 * gait.step_length - (toe_off_ankle.z - walk.plant_lead_);
+    const Ground plant = walk.ground_at(walk.plant_lead_);  // of the strike at time 0
+    walk.swing_[side].span = 2.0 * gait.step_length - glm::dot(toe_off_ankle - plant.point, plant.forward);
     walk.swing_start_rise_[side] = toe_off_ankle.y - walk.ankle_height_[side];
   }
 

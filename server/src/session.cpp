@@ -180,6 +180,23 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     enqueue({std::move(message), nullptr});
   }
 
+  // Writes a reply at once when nothing else waits or is being written (as a lone request's reply
+  // usually finds it: no hand-over to the writer, no wake-up of another thread), else queues it.
+  awaitable<void> reply(std::string message) {
+    if (writing_ || !queue_.empty() || ending_) {
+      send(std::move(message));
+      co_return;
+    }
+    writing_ = true;
+    const error_code ec = co_await write(message, Payload::text);
+    writing_ = false;
+    if (ec) {
+      fail_writing();
+      co_return;
+    }
+    if (!queue_.empty() || ending_) wake_writer_.notify();
+  }
+
   // Waits while too many reply bytes wait to be written; false when the connection winds down.
   awaitable<bool> wait_for_room() {
     while (reply_bytes_ > state_->limits().max_queued_bytes && !ending_) co_await room_.wait();
@@ -198,16 +215,25 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     state_->metrics.queued(bytes);
   }
 
+  void fail_writing() {
+    broken_ = true;
+    wind_down(Ending::client);
+    abort();
+    wake_writer_.notify();
+  }
+
   awaitable<void> write_messages() {
     for (;;) {
-      if (queue_.empty()) {
-        behind_since_.reset();
-        if (ending_) break;
+      if (broken_) break;
+      if (writing_ || queue_.empty()) {  // a reply being written at once, or nothing to write
+        if (!writing_) behind_since_.reset();
+        if (ending_ && !writing_) break;
         co_await wake_writer_.wait();
         continue;
       }
       Outgoing next = std::move(queue_.front());
       queue_.pop_front();
+      writing_ = true;
       error_code ec;
       if (next.frame) {
         StreamState& stream = *next.frame;
@@ -226,10 +252,9 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
         queued(-static_cast<std::int64_t>(next.text.size()));
         room_.notify();
       }
+      writing_ = false;
       if (ec) {
-        broken_ = true;
-        wind_down(Ending::client);
-        abort();
+        fail_writing();
         break;
       }
     }
@@ -339,7 +364,8 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   std::map<std::uint32_t, std::shared_ptr<StreamState>> streams_;
   std::optional<Clock::time_point> behind_since_;  // since when the writer has had work without a break
   std::optional<Ending> ending_;
-  bool broken_ = false;  // a write failed
+  bool broken_ = false;   // a write failed
+  bool writing_ = false;  // a write is under way: the writer's, or a reply's at once
   bool writer_done_ = false;
   Signal wake_writer_;
   Signal room_;
@@ -392,7 +418,7 @@ class TcpSession final : public Session {
         replies.append(answer(line));
       }
       pending.erase(0, start);
-      if (!replies.empty()) send(std::move(replies));
+      if (!replies.empty()) co_await reply(std::move(replies));
       if (pending.size() > limit) {
         pending.clear();
         if (!discarding) {
@@ -455,7 +481,7 @@ class WebSocketSession final : public Session {
         send(error_reply("bad_json", "requests are text messages"));
         continue;
       }
-      send(answer(beast::buffers_to_string(buffer.data())));
+      co_await reply(answer(beast::buffers_to_string(buffer.data())));
     }
   }
 

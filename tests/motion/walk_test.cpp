@@ -286,6 +286,32 @@ TEST_CASE("a walk along a curved path follows it, feet planted", "[walk]") {
   CHECK(fastest_turn(recording) < 25.0);
 }
 
+TEST_CASE("a walk along a path from elsewhere, in any heading, is the walk from the origin moved there", "[walk]") {
+  const SharedSkeleton little = little_humanoid();
+  const ResolvedGait gait = gait_for(*little);
+  const Walk at_origin = walk_of(little, gait);
+  const glm::dvec3 start(-3.0, 0.0, 25.0);
+  const double heading = 0.75 * pi;  // about +Y, from +Z
+  const glm::dquat turn = glm::angleAxis(heading, glm::dvec3(0.0, 1.0, 0.0));
+  const glm::dvec3 ahead = turn * glm::dvec3(0.0, 0.0, 1.0);
+  const std::vector<CurvePoint<2>> knots = {{start.x, start.z}, {start.x + ahead.x, start.z + ahead.z}};
+  const Walk moved = walk_of(little, gait, Curve<2>::cardinal(knots).value());
+  Pose expected(*little);
+  Pose pose(*little);
+  WorldPose expected_world(*little);
+  WorldPose world(*little);
+  for (double time : {0.0, 0.4, 1.3, 6.0}) {
+    at_origin.sample(time, expected);
+    moved.sample(time, pose);
+    forward_kinematics(*little, expected, expected_world);
+    forward_kinematics(*little, pose, world);
+    for (std::size_t j = 0; j < little->joint_count(); ++j) {
+      const glm::dvec3 should = start + turn * expected_world.positions[j];
+      CHECK(glm::length(world.positions[j] - should) < 1e-9);
+    }
+  }
+}
+
 TEST_CASE("a walk needs legs", "[walk]") {
   RawHumanoid raw;
   raw.roots.push_back(RawJoint{});
