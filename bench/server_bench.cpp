@@ -218,10 +218,9 @@ std::string stream_request(int characters, bool binary) {
                         (binary ? "binary" : "json") + R"(","characters":[)";
   for (int c = 0; c < characters; ++c) {
     if (c > 0) request.push_back(',');
-    const std::string x = std::to_string(3 * (c % 100));
-    const std::string z = std::to_string(10 * (c / 100));
-    request.append(R"({"humanoid":"Little","path":[[)").append(x).append(",").append(z).append("],[").append(x).append(",");
-    request.append(std::to_string(10 * (c / 100) + 1)).append("]]}");
+    // A crowd in rows, every character of the same walk: a game server's usual stream.
+    request.append(R"({"humanoid":"Little","start":[)").append(std::to_string(3 * (c % 100))).append(",");
+    request.append(std::to_string(10 * (c / 100))).append("]}");
   }
   return request.append("]}\n");
 }
@@ -235,8 +234,12 @@ StreamTrial stream_trial(unsigned short port, int characters, bool binary) {
   asio::write(socket, asio::buffer(stream_request(characters, binary)));
   StreamReader reader(socket);
   bool is_binary = false;
-  reader.next(is_binary);  // the reply
+  const std::string_view reply = reader.next(is_binary);
   StreamTrial trial;
+  if (reply.find(R"("ok":true)") == std::string_view::npos) {
+    std::printf("  gait.stream refused: %.200s\n", std::string(reply).c_str());
+    return trial;
+  }
   trial.characters = characters;
   std::vector<double> arrival_minus_due;
   std::uint64_t expected = 0;

@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <string_view>
+#include <unordered_map>
 
 #include "stream_character.h"
 
@@ -119,7 +121,17 @@ char* put_rotation(char* at, const glm::dquat& q) {
 }  // namespace
 
 WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, FrameEncoding encoding, bool positions)
-    : characters_(std::move(characters)), timing_(timing), encoding_(encoding), positions_(positions) {}
+    : characters_(std::move(characters)), timing_(timing), encoding_(encoding), positions_(positions) {
+  characters_changed();
+}
+
+void WalkStream::characters_changed() {
+  std::unordered_map<std::string_view, std::size_t> first_of_walk;
+  sample_source_.resize(characters_.size());
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    sample_source_[c] = first_of_walk.emplace(characters_[c].walk_key, c).first->second;
+  }
+}
 
 WalkStream::~WalkStream() = default;
 WalkStream::WalkStream(WalkStream&&) noexcept = default;
@@ -129,8 +141,13 @@ std::size_t WalkStream::character_count() const { return characters_.size(); }
 
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
   const double time = time_of(frame);
-  for (Character& character : characters_) {
-    character.walk.sample(time, character.pose);
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    Character& character = characters_[c];
+    if (sample_source_[c] == c) character.walk.sample(time, character.sampled);
+    const motion::Pose& sampled = characters_[sample_source_[c]].sampled;
+    character.pose.root_translation = sampled.root_translation;
+    std::copy(sampled.local_rotations.begin(), sampled.local_rotations.end(), character.pose.local_rotations.begin());
+    motion::place_on_ground(character.walk.skeleton(), character.placement, character.pose);
     if (positions_) motion::forward_kinematics(character.walk.skeleton(), character.pose, character.world);
   }
   if (encoding_ == FrameEncoding::json) {

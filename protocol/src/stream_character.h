@@ -12,17 +12,24 @@
 namespace strider::protocol {
 
 struct WalkStream::Character {
-  Character(std::string humanoid_name, WalkSpec walk_spec, motion::Walk built)
+  Character(std::string humanoid_name, motion::GroundPlacement where, std::string key, WalkSpec walk_spec,
+            motion::Walk built)
       : humanoid(std::move(humanoid_name)),
+        placement(where),
+        walk_key(std::move(key)),
         spec(std::move(walk_spec)),
         walk(std::move(built)),
+        sampled(walk.skeleton()),
         pose(walk.skeleton()),
         world(walk.skeleton()) {}
 
   std::string humanoid;
-  WalkSpec spec;  // the walk is built from it, gait changes and all
+  motion::GroundPlacement placement;  // where the walk is put
+  std::string walk_key;  // the same for characters of the same walk, which is built once for them
+  WalkSpec spec;         // the walk is built from it, gait changes and all
   motion::Walk walk;
-  motion::Pose pose;
+  motion::Pose sampled;  // the walk's pose, before it is placed
+  motion::Pose pose;     // placed
   motion::WorldPose world;
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -40,6 +41,31 @@ FrameEncoding encoding_of(const Object& fields) {
   field->reject("expected \"json\" or \"binary\"");
 }
 
+motion::GroundPlacement placement_of(const Object& fields) {
+  motion::GroundPlacement placement;
+  if (const auto start = fields.optional("start")) {
+    double xz[2] = {};
+    start->numbers(xz);
+    if (!(std::abs(xz[0]) <= max_coordinate && std::abs(xz[1]) <= max_coordinate)) {
+      start->reject("expected coordinates within +-1e9");
+    }
+    placement.offset = {xz[0], 0.0, xz[1]};
+  }
+  if (const auto heading = fields.optional("heading")) {
+    placement.heading = heading->number();
+    if (!(std::abs(placement.heading) <= 1e6)) heading->reject("expected radians within +-1e6");
+  }
+  return placement;
+}
+
+// What makes a character's walk: its humanoid and walk fields, not where it is put.
+std::string walk_key_of(const Field& character) {
+  Json walk = character.value();
+  walk.erase("start");
+  walk.erase("heading");
+  return walk.dump();
+}
+
 std::vector<WalkStream::Character> characters_of(const Field& field, Context& context) {
   const Limits& limits = context.options.limits;
   const std::vector<Field> elements = field.elements();
@@ -50,16 +76,25 @@ std::vector<WalkStream::Character> characters_of(const Field& field, Context& co
   }
   std::vector<WalkStream::Character> characters;
   characters.reserve(elements.size());
+  std::unordered_map<std::string, std::size_t> built;  // walk key -> the first character of that walk
   for (const Field& element : elements) {
-    const Object fields = element.object({"humanoid", "gait", "from_standing", "stop_after", "path", "changes"});
+    const Object fields = element.object({"humanoid", "gait", "from_standing", "stop_after", "path", "changes", "start", "heading"});
     const motion::SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+    const motion::GroundPlacement placement = placement_of(fields);
+    std::string key = walk_key_of(element);
+    if (const auto same = built.find(key); same != built.end()) {
+      const WalkStream::Character& first = characters[same->second];
+      characters.emplace_back(first.humanoid, placement, std::move(key), first.spec, first.walk);
+      continue;
+    }
     WalkSpec spec = walk_spec_of(fields, *skeleton, limits);
     if (spec.changes.size() > limits.max_gait_changes) {
       fail(ErrorCode::limit_exceeded, joined(element.path(), ": more gait changes than max_gait_changes (",
                                              std::to_string(limits.max_gait_changes), ")"));
     }
     motion::Walk walk = walk_of(skeleton, spec, element.path());
-    characters.emplace_back(fields.required("humanoid").string(), std::move(spec), std::move(walk));
+    built.emplace(key, characters.size());
+    characters.emplace_back(fields.required("humanoid").string(), placement, std::move(key), std::move(spec), std::move(walk));
   }
   return characters;
 }
@@ -133,7 +168,15 @@ Json stream_update(const Field& request, Context& context) {
   const Limits& limits = context.options.limits;
   const double now = running->stream->time_of(running->next_frame);
   // Every walk is built before any is replaced: a change one character cannot take changes none.
-  std::vector<std::pair<WalkSpec, motion::Walk>> rebuilt;
+  // Characters of the same walk still share it after the change.
+  struct Rebuilt {
+    std::string key;
+    WalkSpec spec;
+    motion::Walk walk;
+  };
+  std::vector<Rebuilt> rebuilt;
+  std::unordered_map<std::string, std::size_t> built;  // the walk key before -> its rebuilt walk
+  std::vector<std::size_t> walk_of_character;
   Json changes = Json::array();
   for (std::size_t c = first; c < end; ++c) {
     const WalkStream::Character& character = characters[c];
@@ -141,18 +184,27 @@ Json stream_update(const Field& request, Context& context) {
       fail(ErrorCode::limit_exceeded, joined("character ", std::to_string(c), " has had max_gait_changes (",
                                              std::to_string(limits.max_gait_changes), ") changes"));
     }
-    WalkSpec spec = character.spec;
-    const motion::GaitChange change{std::max(now, character.walk.changes_from()),
-                                    gait_of(gait_field, character.walk.skeleton().body_height())};
-    spec.changes.push_back(change);
-    motion::Walk walk = walk_of(character.walk.shared_skeleton(), spec, "$.gait");
-    changes.push_back({{"character", c}, {"time", change.time}, {"gait", gait_field.value()}});
-    rebuilt.emplace_back(std::move(spec), std::move(walk));
+    auto same = built.find(character.walk_key);
+    if (same == built.end()) {
+      WalkSpec spec = character.spec;
+      spec.changes.push_back({std::max(now, character.walk.changes_from()),
+                              gait_of(gait_field, character.walk.skeleton().body_height())});
+      motion::Walk walk = walk_of(character.walk.shared_skeleton(), spec, "$.gait");
+      const double time = spec.changes.back().time;
+      std::string key = joined(character.walk_key, "\nchange at ", Json(time).dump(), ": ", gait_field.value().dump());
+      same = built.emplace(character.walk_key, rebuilt.size()).first;
+      rebuilt.push_back({std::move(key), std::move(spec), std::move(walk)});
+    }
+    walk_of_character.push_back(same->second);
+    changes.push_back({{"character", c}, {"time", rebuilt[same->second].spec.changes.back().time}, {"gait", gait_field.value()}});
   }
   for (std::size_t c = first; c < end; ++c) {
-    characters[c].spec = std::move(rebuilt[c - first].first);
-    characters[c].walk = std::move(rebuilt[c - first].second);
+    const Rebuilt& next = rebuilt[walk_of_character[c - first]];
+    characters[c].walk_key = next.key;
+    characters[c].spec = next.spec;
+    characters[c].walk = next.walk;
   }
+  running->stream->characters_changed();
   return {{"stream", id}, {"next_frame", running->next_frame}, {"changes", std::move(changes)}};
 }
 

@@ -62,7 +62,7 @@ struct StreamState {
   std::uint32_t id;
   std::unique_ptr<protocol::WalkStream> stream;
   std::uint64_t next_frame;
-  Clock::time_point first_due;  // when the first frame was due
+  Clock::time_point first_due;  // when the first frame was due: when the stream's ticks began
   std::string pending;          // the newest frame, waiting for the writer while `queued`
   std::string writing;          // the frame being written; the two swap, so frames allocate nothing
   bool queued = false;
@@ -131,7 +131,6 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   std::uint32_t start(std::unique_ptr<protocol::WalkStream> walk) override {
     const std::uint32_t id = state_->next_stream++;
     auto stream = std::make_shared<StreamState>(executor_, id, std::move(walk));
-    stream->first_due = Clock::now();
     streams_.emplace(id, stream);
     state_->metrics.stream_started();
     asio::co_spawn(executor_,
@@ -188,6 +187,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
       co_return;
     }
     writing_ = true;
+    if (!behind_since_) behind_since_ = Clock::now();
     const error_code ec = co_await write(message, Payload::text);
     writing_ = false;
     if (ec) {
@@ -195,6 +195,10 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
       co_return;
     }
     if (!queue_.empty() || ending_) wake_writer_.notify();
+    if (queue_.empty()) {
+      behind_since_.reset();
+      start_waiting_streams();
+    }
   }
 
   // Waits while too many reply bytes wait to be written; false when the connection winds down.
@@ -226,7 +230,10 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     for (;;) {
       if (broken_) break;
       if (writing_ || queue_.empty()) {  // a reply being written at once, or nothing to write
-        if (!writing_) behind_since_.reset();
+        if (!writing_) {
+          behind_since_.reset();
+          start_waiting_streams();
+        }
         if (ending_ && !writing_) break;
         co_await wake_writer_.wait();
         continue;
@@ -264,10 +271,25 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     writer_finished_.notify();
   }
 
+  // Streams begin once everything queued before them, the reply that started them among it, is
+  // written: a big reply does not make their first frames late.
+  void start_waiting_streams() {
+    for (const auto& stream : waiting_to_start_) stream->ticker.cancel();
+    waiting_to_start_.clear();
+  }
+
   // Sends the stream's frames at their times until it ends. A tick later than a whole frame skips
   // to the frame now due: a stream keeps to the clock, and what it skips counts as dropped.
   awaitable<void> tick(std::shared_ptr<StreamState> stream) {
     const protocol::StreamTiming& timing = stream->stream->timing();
+    if (writing_ || !queue_.empty()) {
+      waiting_to_start_.push_back(stream);
+      stream->ticker.expires_at(Clock::time_point::max());
+      error_code ec;
+      co_await stream->ticker.async_wait(with_error(ec));
+      if (stream->ended) co_return;
+    }
+    stream->first_due = Clock::now();
     for (;;) {
       const auto due = stream->first_due + seconds(static_cast<double>(stream->next_frame - timing.first_frame) / timing.fps);
       stream->ticker.expires_at(due);
@@ -289,13 +311,19 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
       }
       push_frame(*stream);
       ++stream->next_frame;
-      if (behind_since_ && now - *behind_since_ > seconds(state_->limits().slow_reader_seconds)) {
-        log(*state_, LogLevel::warning, "closing a connection that stayed behind its streams");
-        state_->metrics.slow_reader_closed();
-        wind_down(Ending::slow_reader);
-        co_return;
-      }
+      if (close_if_behind(now)) co_return;
     }
+  }
+
+  // A connection with streams whose output has not been idle for slow_reader_seconds is closed.
+  bool close_if_behind(Clock::time_point now) {
+    if (streams_.empty() || !behind_since_ || now - *behind_since_ <= seconds(state_->limits().slow_reader_seconds)) {
+      return false;
+    }
+    log(*state_, LogLevel::warning, "closing a connection that stayed behind its streams");
+    state_->metrics.slow_reader_closed();
+    wind_down(Ending::slow_reader);
+    return true;
   }
 
   void push_frame(StreamState& stream) {
@@ -339,16 +367,19 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     });
   }
 
-  // A connection with no request and no stream for idle_timeout_seconds is closed.
+  // A connection with no request and no stream for idle_timeout_seconds is closed, and one with
+  // streams that stays behind them even when none of them ticks (a reply it does not read).
   awaitable<void> watch_idle() {
     const auto idle = seconds(state_->limits().idle_timeout_seconds);
+    const auto check = std::min(idle, seconds(state_->limits().slow_reader_seconds));
     while (!ending_) {
-      idle_timer_.expires_at(last_activity_ + idle);
+      idle_timer_.expires_at(std::min(last_activity_ + idle, Clock::now() + check));
       error_code ec;
       co_await idle_timer_.async_wait(with_error(ec));
       if (ending_) break;
       if (!streams_.empty()) {
         last_activity_ = Clock::now();
+        close_if_behind(Clock::now());
       } else if (Clock::now() - last_activity_ >= idle) {
         log(*state_, LogLevel::debug, "closing an idle connection");
         wind_down(Ending::idle);
@@ -362,6 +393,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   std::size_t reply_bytes_ = 0;    // of replies and events in the queue
   std::int64_t queued_bytes_ = 0;  // of everything waiting, frames too
   std::map<std::uint32_t, std::shared_ptr<StreamState>> streams_;
+  std::vector<std::shared_ptr<StreamState>> waiting_to_start_;
   std::optional<Clock::time_point> behind_since_;  // since when the writer has had work without a break
   std::optional<Ending> ending_;
   bool broken_ = false;   // a write failed

@@ -227,3 +227,21 @@ TEST_CASE("a pose names its first joint outside its limits") {
   pose.local_rotations[knee] = rotation_from_euler({1.2, 0, 0});
   CHECK_FALSE(first_limit_violation(little, pose).has_value());
 }
+
+TEST_CASE("a pose placed on the ground is turned about +Y and shifted, every joint alike") {
+  const SharedSkeleton little = little_humanoid();
+  Pose pose(*little);
+  pose.root_translation = {0.2, -0.3, 1.5};
+  pose.local_rotations[3] = glm::angleAxis(0.4, glm::normalize(glm::dvec3(1.0, 0.2, 0.0)));
+  WorldPose before(*little);
+  forward_kinematics(*little, pose, before);
+  const GroundPlacement placement{{4.0, 0.0, -2.0}, std::numbers::pi / 2};
+  place_on_ground(*little, placement, pose);
+  WorldPose after(*little);
+  forward_kinematics(*little, pose, after);
+  for (std::size_t j = 0; j < little->joint_count(); ++j) {
+    // A quarter turn takes +Z to +X and +X to -Z.
+    const glm::dvec3 expected(before.positions[j].z + 4.0, before.positions[j].y, -before.positions[j].x - 2.0);
+    CHECK(glm::length(after.positions[j] - expected) < 1e-12);
+  }
+}

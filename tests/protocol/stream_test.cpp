@@ -294,3 +294,30 @@ TEST_CASE("gait.stream refuses bad characters, rates and encodings, and streams 
   const json without_connection = json::parse(service.handle(stream_request().dump()));
   CHECK(without_connection.at("error").at("code") == "bad_request");
 }
+
+TEST_CASE("a character's start and heading place its walk on the ground", "[protocol][stream]") {
+  Service service;
+  Host host;
+  json request = stream_request(json::array({{{"humanoid", "Little"}},
+                                             {{"humanoid", "Little"}, {"start", {5, -2}}, {"heading", std::acos(-1.0) / 2}}}));
+  request["positions"] = true;
+  result_of(service, host, request);
+  for (std::uint64_t frame : {0u, 45u}) {
+    const json characters = json::parse(host.frame(7, frame)).at("characters");
+    const json& here = characters[0].at("positions");
+    const json& there = characters[1].at("positions");
+    for (std::size_t j = 0; j < here.size(); ++j) {
+      CHECK(there[j][0].get<double>() == Approx(here[j][2].get<double>() + 5).margin(2e-6));
+      CHECK(there[j][1].get<double>() == Approx(here[j][1].get<double>()).margin(2e-6));
+      CHECK(there[j][2].get<double>() == Approx(-here[j][0].get<double>() - 2).margin(2e-6));
+    }
+  }
+  // Both walk the same walk, changed alike.
+  const json updated = result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"velocity", 4}}}});
+  CHECK(updated.at("changes").size() == 2);
+  host.next_frame[7] = 200;
+  const json later = json::parse(host.frame(7, 200)).at("characters");
+  CHECK(later[1].at("positions")[0][0].get<double>() == Approx(later[0].at("positions")[0][2].get<double>() + 5).margin(2e-6));
+  CHECK(error_of(service, host, stream_request(json::array({{{"humanoid", "Little"}, {"start", {1}}}}))).at("field") ==
+        "$.characters[0].start");
+}

@@ -30,6 +30,15 @@ struct WorldPose {
   explicit WorldPose(const Skeleton& skeleton);
 };
 
+// A rigid move over the ground: a turn of `heading` radians about +Y, then a shift by `offset`.
+struct GroundPlacement {
+  glm::dvec3 offset{0.0};  // model units, y = 0 keeps the feet on the ground
+  double heading = 0.0;    // radians, counter-clockwise seen from above: +Z turns toward +X
+};
+
+// Moves the whole pose: every joint's world position p becomes turn(heading) p + offset.
+void place_on_ground(const Skeleton& skeleton, const GroundPlacement& placement, Pose& pose);
+
 // Why `pose` is not a valid pose of `skeleton` (count, non-finite values, non-unit rotations beyond
 // 1e-6), or nothing when it is.
 std::optional<std::string> validate_pose(const Skeleton& skeleton, const Pose& pose);

@@ -45,12 +45,15 @@ class WalkStream {
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
 
   std::vector<Character>& characters() { return characters_; }
+  // After characters' walks change: which characters share a walk, and so its samples.
+  void characters_changed();
 
  private:
   void write_json(std::uint32_t id, std::uint64_t frame, std::string& out);
   void write_binary(std::uint32_t id, std::uint64_t frame, std::string& out);
 
   std::vector<Character> characters_;
+  std::vector<std::size_t> sample_source_;  // per character, the first character of its walk
   StreamTiming timing_;
   FrameEncoding encoding_;
   bool positions_;
