@@ -282,6 +282,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   // to the frame now due: a stream keeps to the clock, and what it skips counts as dropped.
   awaitable<void> tick(std::shared_ptr<StreamState> stream) {
     const protocol::StreamTiming& timing = stream->stream->timing();
+    co_await asio::post(executor_, asio::use_awaitable);  // co_spawn ran this inline: let the reply be made first
     if (writing_ || !queue_.empty()) {
       waiting_to_start_.push_back(stream);
       stream->ticker.expires_at(Clock::time_point::max());
