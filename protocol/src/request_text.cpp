@@ -1,8 +1,8 @@
 #include "request_text.h"
 
 #include <algorithm>
-#include <set>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "fault.h"
@@ -10,7 +10,8 @@
 namespace strider::protocol {
 namespace {
 
-// Follows the parser through the text, knowing at each event the path of the value being read.
+// Follows the parser through the text, knowing at each event the path of the value being read. Its
+// levels are kept and reused from value to value: most requests cost it no allocation.
 class PathWatch {
  public:
   explicit PathWatch(Json& id) : id_(id) {}
@@ -19,24 +20,24 @@ class PathWatch {
     switch (event) {
       case Json::parse_event_t::object_start:
       case Json::parse_event_t::array_start:
-        if (levels_.size() >= max_request_depth) {
-          reject(joined("nested deeper than ", std::to_string(max_request_depth), " levels"));
-        }
-        levels_.push_back({event == Json::parse_event_t::array_start, 0, {}, {}});
+        if (depth_ >= max_request_depth) reject(joined("nested deeper than ", std::to_string(max_request_depth), " levels"));
+        if (depth_ == levels_.size()) levels_.emplace_back();
+        levels_[depth_].enter(event == Json::parse_event_t::array_start);
+        ++depth_;
         break;
       case Json::parse_event_t::key: {
-        Level& level = levels_.back();
-        level.name = parsed.get<std::string>();
-        if (!level.names.insert(level.name).second) reject("field given twice");
+        Level& level = levels_[depth_ - 1];
+        level.name = parsed.get_ref<const std::string&>();
+        if (!level.add_name()) reject("field given twice");
         break;
       }
       case Json::parse_event_t::object_end:
       case Json::parse_event_t::array_end:
-        levels_.pop_back();
+        --depth_;
         next();
         break;
       case Json::parse_event_t::value:
-        if (levels_.size() == 1 && levels_[0].name == "id" && (parsed.is_string() || parsed.is_number())) id_ = parsed;
+        if (depth_ == 1 && levels_[0].name == "id" && (parsed.is_string() || parsed.is_number())) id_ = parsed;
         next();
         break;
     }
@@ -49,22 +50,44 @@ class PathWatch {
     bool array = false;
     std::size_t index = 0;  // of the element being read, in an array
     std::string name;       // of the member being read, in an object
-    std::set<std::string, std::less<>> names;
+    std::vector<std::string> names;  // of the members read so far, while there are few of them
+    std::unordered_set<std::string> many_names;  // all of them, once there are many
+
+    void enter(bool is_array) {
+      array = is_array;
+      index = 0;
+      name.clear();
+      names.clear();
+      many_names.clear();
+    }
+    // False when the object already has a member of `name`.
+    bool add_name() {
+      constexpr std::size_t few = 16;
+      if (many_names.empty() && names.size() < few) {
+        if (std::find(names.begin(), names.end(), name) != names.end()) return false;
+        names.push_back(name);
+        return true;
+      }
+      if (many_names.empty()) many_names.insert(names.begin(), names.end());
+      return many_names.insert(name).second;
+    }
   };
 
   void next() {
-    if (!levels_.empty() && levels_.back().array) ++levels_.back().index;
+    if (depth_ > 0 && levels_[depth_ - 1].array) ++levels_[depth_ - 1].index;
   }
 
   std::string path() const {
     std::string path = "$";
-    for (const Level& level : levels_) {
+    for (std::size_t i = 0; i < depth_; ++i) {
+      const Level& level = levels_[i];
       path = level.array ? element_path(path, level.index) : member_path(path, level.name);
     }
     return path;
   }
 
   std::vector<Level> levels_;
+  std::size_t depth_ = 0;
   Json& id_;
 };
 

@@ -622,6 +622,10 @@ TEST_CASE("malformed requests get one error code each, with the field", "[protoc
   SECTION("a field given twice") {
     const json reply = call_text(service, R"({"op": "pose.fk", "humanoid": "Little", "euler": {"l_elbow": [0, 0, 0], "l_elbow": [1, 0, 0]}})");
     check_error(reply.at("error"), "bad_request", "$.euler.l_elbow");
+    std::string many = R"({"op": "pose.fk", "humanoid": "Little", "euler": {)";
+    for (const std::string& joint : little_humanoid()->joint_names()) many.append("\"" + joint + "\": [0, 0, 0], ");
+    many.append(R"("r_wrist": [1, 0, 0]}})");  // the 26th member of an object, the 25th name again
+    check_error(call_text(service, many).at("error"), "bad_request", "$.euler.r_wrist");
   }
   SECTION("nesting too deep") {
     const json reply = call_text(service, std::string(R"({"op": "server.info", "x": )").append(100, '[').append(100, ']').append("}"));
