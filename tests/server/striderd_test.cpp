@@ -602,3 +602,42 @@ TEST_CASE("SIGTERM ends each stream with a closed event saying shutdown", "[serv
   CHECK(message["event"] == "stream.closed");
   CHECK(message["reason"] == "shutdown");
 }
+
+TEST_CASE("unloading a humanoid never breaks a stream that walks it", "[server][stream]") {
+  Daemon daemon({"--models", STRIDER_MODELS_DIR});
+  TcpClient tcp(daemon.tcp_port());
+  REQUIRE(tcp.call({{"id", 1}, {"op", "humanoid.load"}, {"name", "Twin"}, {"file", "little.xml"},
+                    {"frame", {{"up", "-z"}, {"forward", "+x"}}}})["ok"] == true);
+  REQUIRE(tcp.call(stream_request(60, json::array({{{"humanoid", "Twin"}}})))["ok"] == true);
+  CHECK(tcp.read()["seq"] == 0);
+  CHECK(tcp.call_past_frames({{"id", 2}, {"op", "humanoid.unload"}, {"humanoid", "Twin"}})["ok"] == true);
+  CHECK(tcp.call_past_frames({{"id", 3}, {"op", "humanoid.describe"}, {"humanoid", "Twin"}})["error"]["code"] == "not_found");
+  std::uint64_t previous = 0;
+  for (int i = 0; i < 20; ++i) {
+    const json frame = tcp.read();
+    REQUIRE(frame["event"] == "frame");
+    CHECK(frame["seq"].get<std::uint64_t>() > previous);
+    CHECK(frame["characters"][0]["rotations"].size() == 25);
+    previous = frame["seq"];
+  }
+}
+
+TEST_CASE("an idle connection is closed, one with a stream is not", "[server][stream]") {
+  Daemon daemon({"--idle-timeout", "0.5"});
+  TcpClient idle_tcp(daemon.tcp_port());
+  WebSocketClient idle_ws(daemon.http_port());
+  TcpClient streaming(daemon.tcp_port());
+  REQUIRE(streaming.call(stream_request(10))["ok"] == true);
+  CHECK(idle_tcp.call({{"id", 1}, {"op", "server.info"}})["ok"] == true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  boost::system::error_code ec;
+  asio::streambuf sink;
+  asio::read(idle_tcp.socket(), sink, asio::transfer_at_least(1), ec);
+  CHECK(ec == asio::error::eof);
+  beast::flat_buffer buffer;
+  idle_ws.stream().read(buffer, ec);
+  CHECK(ec == websocket::error::closed);
+  int frames = 0;
+  for (int i = 0; i < 15; ++i) frames += streaming.read()["event"] == "frame" ? 1 : 0;
+  CHECK(frames == 15);  // 1.5 s of frames at 10 fps, the stream still running
+}
