@@ -74,7 +74,7 @@ awaitable<void> http_session(std::shared_ptr<State> state, tcp::socket socket) {
   beast::tcp_stream stream(std::move(socket));
   beast::flat_buffer buffer;
   for (;;) {
-    stream.expires_after(std::chrono::duration_cast<std::chrono::seconds>(
+    stream.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(state->limits().idle_timeout_seconds)));
     http::request_parser<http::string_body> parser;
     parser.body_limit(http_body_limit);
@@ -191,6 +191,7 @@ void Server::run() {
   asio::co_spawn(state_->io, accept_loop(state_, state_->http_acceptor, http_session), asio::detached);
   asio::co_spawn(state_->io, shut_down_on_signal(state_), asio::detached);
   const unsigned threads = state_->options.threads > 0 ? state_->options.threads : std::max(1u, std::thread::hardware_concurrency());
+  state_->threads = threads;
   log(*state_, LogLevel::info,
       "serving on " + state_->options.host + " with " + std::to_string(threads) + " threads");
   std::vector<std::thread> pool;

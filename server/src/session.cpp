@@ -172,6 +172,45 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     return state_->answer(request, this);
   }
 
+  // The replies to pipelined requests, in order, one per line. A long run of requests that change
+  // nothing (no humanoid.load or .unload, no stream operation) is answered on two threads: the back
+  // half elsewhere in the pool while this strand answers the front half.
+  awaitable<std::string> answer_all(const std::vector<std::string_view>& lines) {
+    constexpr std::size_t worth_sharing = 16;
+    const auto changes_something = [](std::string_view line) {
+      return line.find("humanoid.load") != std::string_view::npos || line.find("humanoid.unload") != std::string_view::npos ||
+             line.find("stream") != std::string_view::npos;
+    };
+    std::size_t shared_from = lines.size();
+    if (lines.size() >= worth_sharing && state_->threads > 1 && std::none_of(lines.begin(), lines.end(), changes_something)) {
+      shared_from = lines.size() / 2;
+    }
+    std::vector<std::string> back(lines.size() - shared_from);
+    bool back_done = back.empty();
+    Signal back_finished(executor_);
+    if (!back.empty()) {
+      asio::post(state_->io, [&] {
+        for (std::size_t i = 0; i < back.size(); ++i) back[i] = state_->answer(lines[shared_from + i], nullptr);
+        asio::post(executor_, [&] {
+          back_done = true;
+          back_finished.notify();
+        });
+      });
+    }
+    std::string replies;
+    for (std::size_t i = 0; i < shared_from; ++i) {
+      if (i > 0) replies.push_back('\n');
+      replies.append(answer(lines[i]));
+    }
+    while (!back_done) co_await back_finished.wait();
+    for (const std::string& answered : back) {
+      if (!replies.empty()) replies.push_back('\n');
+      replies.append(answered);
+    }
+    last_activity_ = Clock::now();
+    co_return replies;
+  }
+
   // Queues a reply or an event; these are never dropped.
   void send(std::string message) {
     reply_bytes_ += message.size();
@@ -435,9 +474,7 @@ class TcpSession final : public Session {
         co_return;
       }
       pending.append(chunk.data(), n);
-      // The replies to every whole line read so far go out as one message: pipelined requests cost
-      // one system call per read, not one per request.
-      std::string replies;
+      std::vector<std::string_view> lines;
       std::size_t start = 0;
       for (std::size_t end; (end = pending.find('\n', start)) != std::string::npos; start = end + 1) {
         if (discarding) {
@@ -446,12 +483,12 @@ class TcpSession final : public Session {
         }
         std::string_view line(pending.data() + start, end - start);
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-        if (!replies.empty()) replies.push_back('\n');
-        replies.append(answer(line));
+        if (line.find_first_not_of(" \t") != std::string_view::npos) lines.push_back(line);
       }
+      // The replies to every whole line read so far go out as one message: pipelined requests cost
+      // one system call per read, not one per request.
+      if (!lines.empty()) co_await reply(co_await answer_all(lines));
       pending.erase(0, start);
-      if (!replies.empty()) co_await reply(std::move(replies));
       if (pending.size() > limit) {
         pending.clear();
         if (!discarding) {

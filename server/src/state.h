@@ -33,6 +33,7 @@ struct Server::State {
   std::atomic<bool> shutting_down{false};
   std::atomic<std::size_t> connections{0};
   std::atomic<std::uint32_t> next_stream{1};
+  unsigned threads = 1;  // of the pool serving `io`
 
   // What shutdown calls to wind each open connection down, by connection number.
   std::mutex closers_mutex;
@@ -46,6 +47,9 @@ struct Server::State {
     const auto start = std::chrono::steady_clock::now();
     protocol::Answer answer = service.answer(request, streams);
     metrics.request(answer.op, answer.outcome, std::chrono::steady_clock::now() - start);
+    if (answer.outcome == "limit_exceeded") {
+      log(*this, LogLevel::warning, std::string("a request went beyond a limit: ").append(answer.reply));
+    }
     return std::move(answer.reply);
   }
 };

@@ -319,6 +319,16 @@ TEST_CASE("striderd answers pipelined requests in order", "[server]") {
     CHECK(reply["id"] == i);
     CHECK(reply["ok"] == true);
   }
+  // A load among them is answered before the requests after it.
+  batch = json({{"id", "load"}, {"op", "humanoid.load"}, {"name", "Stick"}, {"xml", stick_xml}}).dump() + "\n";
+  for (int i = 0; i < 40; ++i) batch += json({{"id", i}, {"op", "humanoid.describe"}, {"humanoid", "Stick"}}).dump() + "\n";
+  tcp.send(batch);
+  CHECK(tcp.read()["ok"] == true);
+  for (int i = 0; i < 40; ++i) {
+    const json reply = tcp.read();
+    CHECK(reply["id"] == i);
+    CHECK(reply["ok"] == true);
+  }
 }
 
 TEST_CASE("bad input gets a structured error and the connection goes on", "[server]") {
