@@ -135,21 +135,30 @@ motion::LimbOptions limb_options_of(const Object& request) {
   return options;
 }
 
+// Built member by member: nlohmann's nested initializer lists copy every value they hold, which on
+// the path of every ik.solve reply costs more than the solve.
 Json solution_json(const LimbChain& chain, const motion::LimbRotations& rotations, const motion::LimbSolution& solution) {
   const auto names = chain.skeleton().joint_names();
-  Json result = {{"rotations",
-                  {{names[chain.root_joint()], json_of(rotations.root)},
-                   {names[chain.middle_joint()], json_of(rotations.middle)},
-                   {names[chain.end_joint()], json_of(rotations.end)}}},
-                 {"reached", solution.reached},
-                 {"limits_met", solution.limits_met},
-                 {"residual", solution.residual},
-                 {"orientation_residual", solution.orientation_residual},
-                 {"swivel", solution.swivel},
-                 {"hinge_angle", solution.hinge_angle}};
+  Json joints = Json::object();
+  joints[names[chain.root_joint()]] = json_of(rotations.root);
+  joints[names[chain.middle_joint()]] = json_of(rotations.middle);
+  joints[names[chain.end_joint()]] = json_of(rotations.end);
+  Json result = Json::object();
+  result["rotations"] = std::move(joints);
+  result["reached"] = solution.reached;
+  result["limits_met"] = solution.limits_met;
+  result["residual"] = solution.residual;
+  result["orientation_residual"] = solution.orientation_residual;
+  result["swivel"] = solution.swivel;
+  result["hinge_angle"] = solution.hinge_angle;
   if (const auto arcs = solution.feasible_arcs()) {
     Json list = Json::array();
-    for (const motion::SwivelArc& arc : std::span(arcs->arcs).first(arcs->count)) list.push_back({arc.start, arc.end});
+    for (const motion::SwivelArc& arc : std::span(arcs->arcs).first(arcs->count)) {
+      Json pair = Json::array();
+      pair.push_back(arc.start);
+      pair.push_back(arc.end);
+      list.push_back(std::move(pair));
+    }
     result["feasible_arcs"] = std::move(list);
   }
   return result;

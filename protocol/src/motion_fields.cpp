@@ -54,8 +54,21 @@ std::vector<bool> read_rotations(const Field& rotations, const motion::Skeleton&
   return set;
 }
 
-Json json_of(const glm::dvec3& vector) { return Json::array({vector.x, vector.y, vector.z}); }
+namespace {
 
-Json json_of(const glm::dquat& rotation) { return Json::array({rotation.w, rotation.x, rotation.y, rotation.z}); }
+// Without an initializer list, which would copy each number twice over.
+template <std::size_t N>
+Json numbers_json(const std::array<double, N>& numbers) {
+  Json array = Json::array();
+  array.get_ref<Json::array_t&>().reserve(N);
+  for (double number : numbers) array.push_back(number);
+  return array;
+}
+
+}  // namespace
+
+Json json_of(const glm::dvec3& vector) { return numbers_json<3>({vector.x, vector.y, vector.z}); }
+
+Json json_of(const glm::dquat& rotation) { return numbers_json<4>({rotation.w, rotation.x, rotation.y, rotation.z}); }
 
 }  // namespace strider::protocol

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <type_traits>
 #include <unordered_set>
 #include <vector>
 
@@ -10,37 +11,48 @@
 namespace strider::protocol {
 namespace {
 
-// Follows the parser through the text, knowing at each event the path of the value being read. Its
-// levels are kept and reused from value to value: most requests cost it no allocation.
-class PathWatch {
- public:
-  explicit PathWatch(Json& id) : id_(id) {}
+// The parser's message without its "[json.exception...] " prefix, in ASCII: it may quote the bytes it
+// stopped at, which need not be UTF-8.
+std::string parser_message(std::string_view what) {
+  const auto end = what.find("] ");
+  std::string message(end == std::string_view::npos ? what : what.substr(end + 2));
+  std::replace_if(message.begin(), message.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; }, '?');
+  return message;
+}
 
-  void on(Json::parse_event_t event, const Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start:
-      case Json::parse_event_t::array_start:
-        if (depth_ >= max_request_depth) reject(joined("nested deeper than ", std::to_string(max_request_depth), " levels"));
-        if (depth_ == levels_.size()) levels_.emplace_back();
-        levels_[depth_].enter(event == Json::parse_event_t::array_start);
-        ++depth_;
-        break;
-      case Json::parse_event_t::key: {
-        Level& level = levels_[depth_ - 1];
-        level.name = parsed.get_ref<const std::string&>();
-        if (!level.add_name()) reject("field given twice");
-        break;
-      }
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end:
-        --depth_;
-        next();
-        break;
-      case Json::parse_event_t::value:
-        if (depth_ == 1 && levels_[0].name == "id" && (parsed.is_string() || parsed.is_number())) id_ = parsed;
-        next();
-        break;
+// Builds the request's value from the parser's events, knowing at each the path of the value being
+// read; rejects a name given twice in an object and nesting beyond max_request_depth. Its levels are
+// kept and reused, so most requests cost it no allocation beyond the value's own.
+class RequestBuilder {
+ public:
+  RequestBuilder(Json& root, Json& id) : root_(root), id_(id) {}
+
+  bool null() { return add(nullptr); }
+  bool boolean(bool value) { return add(value); }
+  bool number_integer(Json::number_integer_t value) { return add(value); }
+  bool number_unsigned(Json::number_unsigned_t value) { return add(value); }
+  bool number_float(Json::number_float_t value, const std::string&) { return add(value); }
+  bool string(std::string& value) { return add(std::move(value)); }
+  bool binary(Json::binary_t&) { return false; }  // JSON text has none
+
+  bool start_object(std::size_t) { return open(false, Json::object()); }
+  bool start_array(std::size_t) { return open(true, Json::array()); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+
+  bool key(std::string& name) {
+    Level& level = levels_[depth_ - 1];
+    level.name = name;
+    if (!level.add_name()) reject("field given twice");
+    return true;
+  }
+
+  template <class Exception>
+  bool parse_error(std::size_t, const std::string&, const Exception& error) {
+    if constexpr (std::is_same_v<Exception, Json::out_of_range>) {
+      reject(joined("a number beyond a double: ", parser_message(error.what())));
     }
+    fail(ErrorCode::bad_json, joined("not JSON: ", parser_message(error.what())));
   }
 
   [[noreturn]] void reject(std::string message) const { throw Fault{ErrorCode::bad_request, std::move(message), path()}; }
@@ -52,13 +64,15 @@ class PathWatch {
     std::string name;       // of the member being read, in an object
     std::vector<std::string> names;  // of the members read so far, while there are few of them
     std::unordered_set<std::string> many_names;  // all of them, once there are many
+    Json* value = nullptr;  // the object or array being filled
 
-    void enter(bool is_array) {
+    void enter(bool is_array, Json* container) {
       array = is_array;
       index = 0;
       name.clear();
       names.clear();
       many_names.clear();
+      value = container;
     }
     // False when the object already has a member of `name`.
     bool add_name() {
@@ -73,8 +87,49 @@ class PathWatch {
     }
   };
 
+  // Puts a value where the text has it: the root, the next element, or the member just named.
+  template <class Value>
+  Json* place(Value&& value) {
+    if (depth_ == 0) {
+      root_ = Json(std::forward<Value>(value));
+      return &root_;
+    }
+    Level& level = levels_[depth_ - 1];
+    if (level.array) {
+      level.value->push_back(Json(std::forward<Value>(value)));
+      return &level.value->back();
+    }
+    Json& member = (*level.value)[level.name];
+    member = Json(std::forward<Value>(value));
+    if (depth_ == 1 && level.name == "id" && (member.is_string() || member.is_number())) id_ = member;
+    return &member;
+  }
+
+  template <class Value>
+  bool add(Value&& value) {
+    place(std::forward<Value>(value));
+    next();
+    return true;
+  }
+
+  // A value of the level being filled is complete: an array's next element comes.
   void next() {
     if (depth_ > 0 && levels_[depth_ - 1].array) ++levels_[depth_ - 1].index;
+  }
+
+  bool open(bool is_array, Json empty) {
+    if (depth_ >= max_request_depth) reject(joined("nested deeper than ", std::to_string(max_request_depth), " levels"));
+    Json* container = place(std::move(empty));
+    if (depth_ == levels_.size()) levels_.emplace_back();
+    levels_[depth_].enter(is_array, container);
+    ++depth_;
+    return true;
+  }
+
+  bool close() {
+    --depth_;
+    next();
+    return true;
   }
 
   std::string path() const {
@@ -86,35 +141,18 @@ class PathWatch {
     return path;
   }
 
+  Json& root_;
+  Json& id_;
   std::vector<Level> levels_;
   std::size_t depth_ = 0;
-  Json& id_;
 };
-
-// The parser's message without its "[json.exception...] " prefix, in ASCII: it may quote the bytes it
-// stopped at, which need not be UTF-8.
-std::string parser_message(std::string_view what) {
-  const auto end = what.find("] ");
-  std::string message(end == std::string_view::npos ? what : what.substr(end + 2));
-  std::replace_if(message.begin(), message.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; }, '?');
-  return message;
-}
 
 }  // namespace
 
 Json parse_request(std::string_view text, Json& id) {
-  PathWatch watch(id);
   Json request;
-  try {
-    request = Json::parse(text, [&watch](int, Json::parse_event_t event, Json& parsed) {
-      watch.on(event, parsed);
-      return true;
-    });
-  } catch (const Json::out_of_range& overflow) {
-    watch.reject(joined("a number beyond a double: ", parser_message(overflow.what())));
-  } catch (const Json::parse_error& error) {
-    fail(ErrorCode::bad_json, joined("not JSON: ", parser_message(error.what())));
-  }
+  RequestBuilder builder(request, id);
+  Json::sax_parse(text, &builder);
   if (!request.is_object()) fail(ErrorCode::bad_json, joined("expected a JSON object, got ", described(request)));
   return request;
 }
