@@ -22,6 +22,7 @@ add_subdirectory(documents)
 add_subdirectory(protocol)
 add_subdirectory(server)
 add_subdirectory(cli)
+add_subdirectory(client)
 
 if(STRIDER_BUILD_TESTS)
   enable_testing()

@@ -76,3 +76,10 @@ catch_discover_tests(striderd_tests PROPERTIES
 add_test(NAME striderd_traffic_matches_schemas
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_traffic.py "${STRIDER_TRAFFIC_LOG}")
 set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIRED striderd_traffic)
+
+# strider::client against the real striderd.
+add_executable(client_tests client/client_test.cpp)
+target_link_libraries(client_tests PRIVATE strider_test_main strider::client Boost::headers Threads::Threads strider::warnings)
+target_compile_definitions(client_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
+add_dependencies(client_tests striderd)
+catch_discover_tests(client_tests)

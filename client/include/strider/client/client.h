@@ -1,0 +1,164 @@
+#pragma once
+// strider::client: a thin, typed client of striderd (proto/PROTOCOL.md) over TCP or WebSocket.
+// Calls are synchronous; one Client is one connection and is used from one thread at a time.
+// Vectors are [x, y, z] in model units and quaternions [w, x, y, z], in the H-Anim humanoid frame
+// (+Y up, +Z forward, +X the humanoid's left), as the protocol gives them.
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace strider::client {
+
+using Json = nlohmann::json;
+using Vec3 = std::array<double, 3>;
+using Quat = std::array<double, 4>;  // w, x, y, z
+
+enum class Transport { tcp, websocket };
+
+struct Endpoint {
+  std::string host = "127.0.0.1";
+  unsigned short port = 7600;  // the TCP port, or for WebSocket the HTTP port (path /ws)
+  Transport transport = Transport::tcp;
+};
+
+// The server refused a request: its error code ("not_found", "bad_request", ...), its message, and
+// for bad_request the JSON path of the field at fault.
+class ServerError : public std::runtime_error {
+ public:
+  ServerError(std::string code, const std::string& message, std::optional<std::string> field);
+  const std::string& code() const { return code_; }
+  const std::optional<std::string>& field() const { return field_; }
+
+ private:
+  std::string code_;
+  std::optional<std::string> field_;
+};
+
+// The connection could not be made, or broke.
+class ConnectionError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ServerInfo {
+  int protocol = 0;
+  std::string version;
+  Json limits;
+  std::vector<std::string> humanoids;
+};
+
+struct HumanoidSummary {
+  std::string name;
+  std::size_t joints = 0;
+  double height = 0.0;  // model units
+};
+
+struct IkSolution {
+  std::map<std::string, Quat> rotations;  // the chain's joints, local
+  bool reached = false;
+  bool limits_met = false;
+  double residual = 0.0;  // model units
+  double swivel = 0.0;    // radians
+  std::vector<std::array<double, 2>> feasible_arcs;  // swivel intervals, radians
+};
+
+// One character's pose in a stream frame.
+struct CharacterPose {
+  Vec3 root{};                  // root translation from its rest centre
+  std::vector<Quat> rotations;  // local, in the humanoid's joint order
+  std::vector<Vec3> positions;  // world, when the stream has positions
+};
+
+struct Frame {
+  std::uint32_t stream = 0;
+  std::uint64_t seq = 0;  // the frame number: time = seq / fps
+  double time = 0.0;      // s
+  std::vector<CharacterPose> characters;
+};
+
+class Connection;  // the transport
+
+class Client {
+ public:
+  explicit Client(Endpoint endpoint);  // connects, or throws ConnectionError
+  ~Client();
+  Client(Client&&) noexcept;
+  Client& operator=(Client&&) noexcept;
+
+  // Any operation: `fields` are the request's beyond "id" and "op"; the reply's result, or
+  // ServerError. Frames and events of this connection's streams that come first are kept for
+  // next_frame().
+  Json call(const std::string& op, Json fields = Json::object());
+
+  ServerInfo info();
+  std::vector<HumanoidSummary> humanoids();
+  Json describe(const std::string& humanoid);
+  // World positions of every joint for local rotations (joints not named stay at rest).
+  std::map<std::string, Vec3> forward_kinematics(const std::string& humanoid, const std::map<std::string, Quat>& rotations = {},
+                                                 const Vec3& root = {});
+  // One position goal for a chain ("left_arm", ...); `options` are more ik.solve fields ("swivel", ...).
+  IkSolution solve_ik(const std::string& humanoid, const std::string& chain, const Vec3& position,
+                      const Json& options = Json::object());
+  Json sample_gait(Json fields);    // gait.sample's result
+  Json sample_motion(Json fields);  // motion.sample's result
+  std::string export_bvh(Json fields);
+
+  // The next frame of any of this connection's streams, waiting for it. A stream.closed event
+  // comes back as nothing, its reason in `closed`.
+  std::optional<Frame> next_frame(Json* closed = nullptr);
+
+ private:
+  Json read_reply(std::uint64_t id);
+
+  Endpoint endpoint_;
+  std::unique_ptr<Connection> connection_;
+  std::uint64_t next_id_ = 1;
+  std::deque<std::pair<bool, std::string>> early_;  // frames and events read while waiting for a reply
+};
+
+// A stream that survives its connection: on a broken connection it reconnects and starts the
+// stream again at the frame after the last one it gave, with the gait changes made so far, so the
+// caller sees no gap and no duplicate (frames are a function of the request and the frame number).
+class Stream {
+ public:
+  // `request` holds gait.stream's fields ("characters", "fps", "encoding", ...).
+  Stream(Endpoint endpoint, Json request, int reconnect_attempts = 50);
+
+  // The next frame; nothing once the stream has finished (its `frames` sent) or was stopped.
+  std::optional<Frame> next();
+  // stream.update: the new gait for every character, or for one.
+  void update(const Json& gait, std::optional<std::size_t> character = std::nullopt);
+  void stop();
+
+  std::uint64_t next_frame() const { return next_frame_; }
+  std::size_t reconnects() const { return reconnects_; }
+  const Json& started() const { return started_; }  // gait.stream's last result
+
+ private:
+  void start();
+
+  Endpoint endpoint_;
+  Json request_;
+  int reconnect_attempts_;
+  std::optional<Client> client_;
+  Json started_;
+  std::uint32_t id_ = 0;
+  std::uint64_t next_frame_ = 0;
+  std::optional<std::uint64_t> end_frame_;
+  std::size_t reconnects_ = 0;
+  bool done_ = false;
+};
+
+// Decodes a frame as the server sends it: a JSON frame event's text, or a binary frame's bytes.
+Frame decode_frame(const std::string& message, bool binary);
+
+}  // namespace strider::client

@@ -1,0 +1,277 @@
+#include "strider/client/client.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <thread>
+#include <utility>
+
+#include "connection.h"
+
+namespace strider::client {
+namespace {
+
+template <std::size_t N>
+std::array<double, N> numbers_of(const Json& value) {
+  std::array<double, N> numbers{};
+  for (std::size_t i = 0; i < N; ++i) numbers[i] = value.at(i).get<double>();
+  return numbers;
+}
+
+template <class T>
+T read_at(const std::string& bytes, std::size_t& at) {
+  if (at + sizeof(T) > bytes.size()) throw ConnectionError("a binary frame ends early");
+  T value;
+  std::memcpy(&value, bytes.data() + at, sizeof value);
+  at += sizeof value;
+  return value;
+}
+
+Vec3 read_vec3(const std::string& bytes, std::size_t& at) {
+  Vec3 v{};
+  for (double& c : v) c = read_at<float>(bytes, at);
+  return v;
+}
+
+// PROTOCOL.md, "Binary frames": smallest three, 15 bits each.
+Quat read_rotation(const std::string& bytes, std::size_t& at) {
+  if (at + 6 > bytes.size()) throw ConnectionError("a binary frame ends early");
+  std::uint64_t bits = 0;
+  for (int i = 0; i < 6; ++i) bits |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[at + i])) << (8 * i);
+  at += 6;
+  const auto largest = static_cast<std::size_t>(bits & 3u);
+  Quat q{};
+  double sum = 0.0;
+  int shift = 2;
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (i == largest) continue;
+    q[i] = (static_cast<double>((bits >> shift) & 0x7fffu) / 32767.0 * 2.0 - 1.0) * std::sqrt(0.5);
+    sum += q[i] * q[i];
+    shift += 15;
+  }
+  q[largest] = std::sqrt(std::max(0.0, 1.0 - sum));
+  return q;
+}
+
+Frame decode_binary(const std::string& bytes) {
+  if (bytes.size() < 32 || bytes.compare(0, 4, "STRF") != 0) throw ConnectionError("not a binary frame");
+  std::size_t at = 4;
+  if (read_at<std::uint16_t>(bytes, at) != 1) throw ConnectionError("a binary frame of an unknown layout version");
+  const bool positions = (read_at<std::uint16_t>(bytes, at) & 1u) != 0;
+  Frame frame;
+  frame.stream = read_at<std::uint32_t>(bytes, at);
+  const auto count = read_at<std::uint32_t>(bytes, at);
+  frame.seq = read_at<std::uint64_t>(bytes, at);
+  frame.time = read_at<double>(bytes, at);
+  frame.characters.resize(count);
+  for (CharacterPose& character : frame.characters) {
+    const auto joints = read_at<std::uint16_t>(bytes, at);
+    character.root = read_vec3(bytes, at);
+    character.rotations.resize(joints);
+    for (Quat& rotation : character.rotations) rotation = read_rotation(bytes, at);
+    if (positions) {
+      character.positions.resize(joints);
+      for (Vec3& position : character.positions) position = read_vec3(bytes, at);
+    }
+  }
+  return frame;
+}
+
+Frame decode_json(const Json& event) {
+  Frame frame;
+  frame.stream = event.at("stream").get<std::uint32_t>();
+  frame.seq = event.at("seq").get<std::uint64_t>();
+  frame.time = event.at("time").get<double>();
+  for (const Json& character : event.at("characters")) {
+    CharacterPose pose;
+    pose.root = numbers_of<3>(character.at("root"));
+    for (const Json& rotation : character.at("rotations")) pose.rotations.push_back(numbers_of<4>(rotation));
+    if (const auto positions = character.find("positions"); positions != character.end()) {
+      for (const Json& position : *positions) pose.positions.push_back(numbers_of<3>(position));
+    }
+    frame.characters.push_back(std::move(pose));
+  }
+  return frame;
+}
+
+}  // namespace
+
+ServerError::ServerError(std::string code, const std::string& message, std::optional<std::string> field)
+    : std::runtime_error(code + ": " + message), code_(std::move(code)), field_(std::move(field)) {}
+
+Frame decode_frame(const std::string& message, bool binary) {
+  if (binary) return decode_binary(message);
+  return decode_json(Json::parse(message));
+}
+
+Client::Client(Endpoint endpoint) : endpoint_(std::move(endpoint)), connection_(Connection::open(endpoint_)) {}
+Client::~Client() = default;
+Client::Client(Client&&) noexcept = default;
+Client& Client::operator=(Client&&) noexcept = default;
+
+Json Client::call(const std::string& op, Json fields) {
+  const std::uint64_t id = next_id_++;
+  fields["id"] = id;
+  fields["op"] = op;
+  connection_->send(fields.dump());
+  return read_reply(id);
+}
+
+Json Client::read_reply(std::uint64_t id) {
+  for (;;) {
+    auto [binary, bytes] = connection_->receive();
+    if (binary) {
+      early_.emplace_back(true, std::move(bytes));
+      continue;
+    }
+    Json message = Json::parse(bytes);
+    if (message.contains("event")) {
+      early_.emplace_back(false, std::move(bytes));
+      continue;
+    }
+    if (message.value("id", Json()) != Json(id)) continue;  // no other request is outstanding
+    if (message.at("ok").get<bool>()) return std::move(message.at("result"));
+    const Json& error = message.at("error");
+    throw ServerError(error.at("code").get<std::string>(), error.at("message").get<std::string>(),
+                      error.contains("field") ? std::optional(error.at("field").get<std::string>()) : std::nullopt);
+  }
+}
+
+std::optional<Frame> Client::next_frame(Json* closed) {
+  for (;;) {
+    std::pair<bool, std::string> message;
+    if (!early_.empty()) {
+      message = std::move(early_.front());
+      early_.pop_front();
+    } else {
+      message = connection_->receive();
+    }
+    if (message.first) return decode_binary(message.second);
+    Json event = Json::parse(message.second);
+    const std::string kind = event.value("event", "");
+    if (kind == "frame") return decode_json(event);
+    if (kind == "stream.closed") {
+      if (closed != nullptr) *closed = std::move(event);
+      return std::nullopt;
+    }
+  }
+}
+
+ServerInfo Client::info() {
+  const Json result = call("server.info");
+  return {result.at("protocol").get<int>(), result.at("version").get<std::string>(), result.at("limits"),
+          result.at("humanoids").get<std::vector<std::string>>()};
+}
+
+std::vector<HumanoidSummary> Client::humanoids() {
+  std::vector<HumanoidSummary> list;
+  const Json result = call("humanoid.list");
+  for (const Json& humanoid : result.at("humanoids")) {
+    list.push_back({humanoid.at("name").get<std::string>(), humanoid.at("joints").get<std::size_t>(),
+                    humanoid.at("height").get<double>()});
+  }
+  return list;
+}
+
+Json Client::describe(const std::string& humanoid) { return call("humanoid.describe", {{"humanoid", humanoid}}); }
+
+std::map<std::string, Vec3> Client::forward_kinematics(const std::string& humanoid, const std::map<std::string, Quat>& rotations,
+                                                       const Vec3& root) {
+  Json fields = {{"humanoid", humanoid}, {"root", root}, {"rotations", Json::object()}};
+  for (const auto& [joint, rotation] : rotations) fields["rotations"][joint] = rotation;
+  std::map<std::string, Vec3> positions;
+  const Json result = call("pose.fk", std::move(fields));
+  for (const auto& [joint, position] : result.at("positions").items()) {
+    positions[joint] = numbers_of<3>(position);
+  }
+  return positions;
+}
+
+IkSolution Client::solve_ik(const std::string& humanoid, const std::string& chain, const Vec3& position, const Json& options) {
+  Json fields = options;
+  fields["humanoid"] = humanoid;
+  fields["chain"] = chain;
+  fields["goal"] = {{"kind", "position"}, {"position", position}};
+  const Json solution = call("ik.solve", std::move(fields)).at("solution");
+  IkSolution result;
+  for (const auto& [joint, rotation] : solution.at("rotations").items()) result.rotations[joint] = numbers_of<4>(rotation);
+  result.reached = solution.at("reached").get<bool>();
+  result.limits_met = solution.at("limits_met").get<bool>();
+  result.residual = solution.at("residual").get<double>();
+  result.swivel = solution.at("swivel").get<double>();
+  if (const auto arcs = solution.find("feasible_arcs"); arcs != solution.end()) {
+    for (const Json& arc : *arcs) result.feasible_arcs.push_back(numbers_of<2>(arc));
+  }
+  return result;
+}
+
+Json Client::sample_gait(Json fields) { return call("gait.sample", std::move(fields)); }
+Json Client::sample_motion(Json fields) { return call("motion.sample", std::move(fields)); }
+std::string Client::export_bvh(Json fields) { return call("export.bvh", std::move(fields)).at("bvh").get<std::string>(); }
+
+Stream::Stream(Endpoint endpoint, Json request, int reconnect_attempts)
+    : endpoint_(std::move(endpoint)), request_(std::move(request)), reconnect_attempts_(reconnect_attempts) {
+  next_frame_ = request_.value("start_frame", std::uint64_t{0});
+  if (request_.contains("frames")) end_frame_ = next_frame_ + request_.at("frames").get<std::uint64_t>();
+  start();
+}
+
+// (Re)starts the stream at next_frame_ on a new connection.
+void Stream::start() {
+  client_.emplace(endpoint_);
+  Json fields = request_;
+  fields["start_frame"] = next_frame_;
+  if (end_frame_) fields["frames"] = *end_frame_ - next_frame_;
+  started_ = client_->call("gait.stream", std::move(fields));
+  id_ = started_.at("stream").get<std::uint32_t>();
+}
+
+std::optional<Frame> Stream::next() {
+  for (;;) {
+    if (done_ || (end_frame_ && next_frame_ >= *end_frame_)) return std::nullopt;
+    try {
+      Json closed;
+      std::optional<Frame> frame = client_->next_frame(&closed);
+      if (frame) {
+        if (frame->stream != id_ || frame->seq < next_frame_) continue;  // an earlier connection's
+        next_frame_ = frame->seq + 1;
+        return frame;
+      }
+      if (closed.value("stream", 0u) != id_) continue;
+      if (closed.value("reason", "") == "finished") {
+        done_ = true;
+        return std::nullopt;
+      }
+      throw ConnectionError("stream closed: " + closed.value("reason", std::string("?")));  // shutdown, slow_reader
+    } catch (const ConnectionError&) {
+      for (int attempt = 1;; ++attempt) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20 * std::min(attempt, 10)));
+        try {
+          start();
+          ++reconnects_;
+          break;
+        } catch (const ConnectionError&) {
+          if (attempt >= reconnect_attempts_) throw;
+        }
+      }
+    }
+  }
+}
+
+void Stream::update(const Json& gait, std::optional<std::size_t> character) {
+  Json fields = {{"stream", id_}, {"gait", gait}};
+  if (character) fields["character"] = *character;
+  const Json result = client_->call("stream.update", std::move(fields));
+  // Kept, so that a restarted stream walks as this one does.
+  for (const Json& change : result.at("changes")) {
+    Json& walker = request_.at("characters").at(change.at("character").get<std::size_t>());
+    walker["changes"].push_back({{"time", change.at("time")}, {"gait", change.at("gait")}});
+  }
+}
+
+void Stream::stop() {
+  client_->call("stream.stop", {{"stream", id_}});
+  done_ = true;
+}
+
+}  // namespace strider::client

@@ -1,0 +1,159 @@
+// strider::client against the real striderd: typed calls over both transports, typed errors,
+// frames in both encodings, and a stream that outlives a server restart.
+#include <cmath>
+#include <string>
+
+#include <boost/asio/ip/tcp.hpp>
+#include <catch2/catch.hpp>
+
+#include "../daemon.h"
+#include "strider/client/client.h"
+
+using namespace strider::client;
+using strider::testing::Daemon;
+
+namespace {
+
+Endpoint tcp_of(const Daemon& daemon) { return {"127.0.0.1", daemon.tcp_port(), Transport::tcp}; }
+Endpoint ws_of(const Daemon& daemon) { return {"127.0.0.1", daemon.http_port(), Transport::websocket}; }
+
+unsigned short free_port() {
+  boost::asio::io_context io;
+  boost::asio::ip::tcp::acceptor acceptor(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+  return acceptor.local_endpoint().port();
+}
+
+Json walkers(int count) {
+  Json characters = Json::array();
+  for (int c = 0; c < count; ++c) characters.push_back({{"humanoid", "Little"}, {"start", {3.0 * c, 0}}});
+  return characters;
+}
+
+}  // namespace
+
+TEST_CASE("the client's typed calls answer over TCP and WebSocket", "[client]") {
+  Daemon daemon;
+  for (const Endpoint& endpoint : {tcp_of(daemon), ws_of(daemon)}) {
+    Client client(endpoint);
+    const ServerInfo info = client.info();
+    CHECK(info.protocol == 1);
+    CHECK(info.humanoids == std::vector<std::string>{"Little"});
+    CHECK(info.limits.at("max_fps") == 240);
+    const auto humanoids = client.humanoids();
+    REQUIRE(humanoids.size() == 1);
+    CHECK(humanoids[0].joints == 25);
+    CHECK(humanoids[0].height == Approx(7.3858).margin(1e-4));
+    CHECK(client.describe("Little").at("joints").size() == 25);
+
+    const auto rest = client.forward_kinematics("Little");
+    const auto moved = client.forward_kinematics("Little", {}, {1.0, 0.0, 0.0});
+    CHECK(moved.at("l_wrist")[0] == Approx(rest.at("l_wrist")[0] + 1.0));
+
+    const IkSolution solution = client.solve_ik("Little", "left_arm", {1.1, 5.8, 1.4});
+    CHECK(solution.reached);
+    CHECK(solution.residual < 1e-9);
+    CHECK(solution.rotations.size() == 3);
+    // The solved rotations put the wrist on the goal.
+    const auto solved = client.forward_kinematics("Little", solution.rotations);
+    CHECK(solved.at("l_wrist")[0] == Approx(1.1).margin(1e-6));
+    CHECK(solved.at("l_wrist")[1] == Approx(5.8).margin(1e-6));
+    CHECK(solved.at("l_wrist")[2] == Approx(1.4).margin(1e-6));
+
+    CHECK(client.export_bvh({{"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}}).rfind("HIERARCHY", 0) == 0);
+    CHECK(client.sample_gait({{"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}}).at("frames").size() == 2);
+  }
+}
+
+TEST_CASE("a refused request is a ServerError with the server's code and field", "[client]") {
+  Daemon daemon;
+  Client client(tcp_of(daemon));
+  try {
+    client.solve_ik("Little", "left_arm", {1.0, std::nan(""), 0.0});
+    FAIL("no error");
+  } catch (const ServerError& error) {
+    CHECK(error.code() == "bad_request");
+  }
+  try {
+    client.describe("Nobody");
+    FAIL("no error");
+  } catch (const ServerError& error) {
+    CHECK(error.code() == "not_found");
+    CHECK_FALSE(error.field());
+  }
+  try {
+    client.call("pose.fk", {{"humanoid", "Little"}, {"root", {0, "x", 0}}});
+    FAIL("no error");
+  } catch (const ServerError& error) {
+    CHECK(error.code() == "bad_request");
+    CHECK(error.field() == "$.root[1]");
+  }
+  CHECK(client.info().protocol == 1);  // the connection goes on
+  CHECK_THROWS_AS(Client(Endpoint{"127.0.0.1", free_port(), Transport::tcp}), ConnectionError);
+}
+
+TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
+  Daemon daemon;
+  Client client(ws_of(daemon));
+  const Json request = {{"fps", 60}, {"frames", 3}, {"start_frame", 30}, {"positions", true}, {"characters", walkers(2)}};
+  client.call("gait.stream", request);
+  Json binary_request = request;
+  binary_request["encoding"] = "binary";
+  client.call("gait.stream", binary_request);
+  std::map<std::uint64_t, Frame> json_frames;
+  std::map<std::uint64_t, Frame> binary_frames;
+  Json closed;
+  for (int ended = 0; ended < 2;) {
+    std::optional<Frame> frame = client.next_frame(&closed);
+    if (!frame) {
+      ++ended;
+      continue;
+    }
+    (frame->stream == 1 ? json_frames : binary_frames)[frame->seq] = *frame;
+  }
+  REQUIRE(json_frames.size() == 3);
+  REQUIRE(binary_frames.size() == 3);
+  for (const auto& [seq, frame] : json_frames) {
+    const Frame& other = binary_frames.at(seq);
+    CHECK(frame.time == Approx(seq / 60.0));
+    REQUIRE(other.characters.size() == 2);
+    for (std::size_t c = 0; c < 2; ++c) {
+      for (std::size_t j = 0; j < 25; ++j) {
+        const Quat& a = frame.characters[c].rotations[j];
+        const Quat& b = other.characters[c].rotations[j];
+        CHECK(std::abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]) == Approx(1.0).margin(1e-8));
+        CHECK(other.characters[c].positions[j][0] == Approx(frame.characters[c].positions[j][0]).margin(1e-5));
+      }
+    }
+  }
+}
+
+TEST_CASE("a stream resumes across a server restart with no gap and no duplicate", "[client]") {
+  const unsigned short port = free_port();
+  const std::vector<std::string> on_port = {"--port", std::to_string(port), "--http-port", "0"};
+  const Json request = {{"fps", 60}, {"frames", 90}, {"characters", walkers(2)}};
+  std::vector<Frame> unbroken;
+  {
+    Daemon reference;
+    Stream stream(tcp_of(reference), request);
+    while (auto frame = stream.next()) unbroken.push_back(*frame);
+  }
+  REQUIRE(unbroken.size() == 90);
+
+  std::vector<Frame> resumed;
+  auto first = std::make_unique<Daemon>(on_port);
+  Stream stream(Endpoint{"127.0.0.1", port, Transport::tcp}, request);
+  for (int i = 0; i < 30; ++i) resumed.push_back(*stream.next());
+  stream.update({{"velocity", 4}}, 1);
+  CHECK(first->stop() == 0);  // every stream ends "shutdown"
+  first.reset();
+  const Daemon second(on_port);
+  while (auto frame = stream.next()) resumed.push_back(*frame);
+  CHECK(stream.reconnects() >= 1);
+  REQUIRE(resumed.size() == 90);
+  for (std::size_t i = 0; i < resumed.size(); ++i) {
+    CHECK(resumed[i].seq == i);
+    // The first character walks as in the unbroken stream; the second changed speed.
+    CHECK(resumed[i].characters[0].root[2] == Approx(unbroken[i].characters[0].root[2]).margin(1e-6));
+  }
+  CHECK(resumed[89].characters[1].root[2] < unbroken[89].characters[1].root[2] - 0.1);  // slower, as updated
+}

@@ -1,0 +1,82 @@
+#pragma once
+// The real striderd as a child process of a test, on free loopback ports (or those given).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+namespace strider::testing {
+
+// A striderd child process on free ports; SIGTERM and a wait when it goes out of scope.
+class Daemon {
+ public:
+  explicit Daemon(std::vector<std::string> extra = {}) {
+    int out[2];
+    REQUIRE(pipe(out) == 0);
+    pid_ = fork();
+    REQUIRE(pid_ >= 0);
+    if (pid_ == 0) {
+      dup2(out[1], STDOUT_FILENO);
+      close(out[0]);
+      close(out[1]);
+      std::vector<std::string> args = {STRIDERD, "--port", "0", "--log-level", "error"};
+      args.insert(args.end(), extra.begin(), extra.end());
+      std::vector<char*> argv;
+      for (std::string& arg : args) argv.push_back(arg.data());
+      argv.push_back(nullptr);
+      execv(STRIDERD, argv.data());
+      _exit(127);
+    }
+    close(out[1]);
+    output_ = fdopen(out[0], "r");
+    char line[256] = {};
+    REQUIRE(std::fgets(line, sizeof line, output_) != nullptr);
+    unsigned tcp = 0;
+    unsigned web = 0;
+    REQUIRE(std::sscanf(line, "striderd listening tcp=127.0.0.1:%u http=127.0.0.1:%u", &tcp, &web) == 2);
+    tcp_port_ = static_cast<unsigned short>(tcp);
+    http_port_ = static_cast<unsigned short>(web);
+  }
+  ~Daemon() {
+    if (pid_ > 0) stop();
+    if (output_ != nullptr) std::fclose(output_);
+  }
+
+  // SIGTERM; the exit status, or -1 if it did not exit within `patience`.
+  int stop(std::chrono::milliseconds patience = std::chrono::milliseconds(5000)) {
+    kill(pid_, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + patience;
+    int status = 0;
+    while (waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        pid_ = -1;
+        return -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  unsigned short tcp_port() const { return tcp_port_; }
+  pid_t pid() const { return pid_; }
+  unsigned short http_port() const { return http_port_; }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* output_ = nullptr;
+  unsigned short tcp_port_ = 0;
+  unsigned short http_port_ = 0;
+};
+
+
+}  // namespace strider::testing
