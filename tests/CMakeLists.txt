@@ -83,3 +83,7 @@ target_link_libraries(client_tests PRIVATE strider_test_main strider::client Boo
 target_compile_definitions(client_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
 add_dependencies(client_tests striderd)
 catch_discover_tests(client_tests)
+
+# A user's project built against the installed package (find_package(strider), strider::client).
+add_test(NAME client_package_builds_a_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/consumer_test.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:striderd>)
