@@ -23,6 +23,7 @@ add_subdirectory(protocol)
 add_subdirectory(server)
 add_subdirectory(cli)
 add_subdirectory(client)
+add_subdirectory(client-examples)
 
 if(STRIDER_BUILD_TESTS)
   enable_testing()

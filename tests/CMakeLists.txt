@@ -87,3 +87,8 @@ catch_discover_tests(client_tests)
 # A user's project built against the installed package (find_package(strider), strider::client).
 add_test(NAME client_package_builds_a_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/consumer_test.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:striderd>)
+
+# The C++ client examples against a striderd on a free port.
+add_test(NAME client_examples_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/examples_test.sh $<TARGET_FILE:striderd>
+          $<TARGET_FILE:pose_request> $<TARGET_FILE:game_server>)
