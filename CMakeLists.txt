@@ -24,6 +24,7 @@ add_subdirectory(server)
 add_subdirectory(cli)
 add_subdirectory(client)
 add_subdirectory(client-examples)
+add_subdirectory(load)
 
 if(STRIDER_BUILD_TESTS)
   enable_testing()

@@ -92,3 +92,7 @@ add_test(NAME client_package_builds_a_consumer
 add_test(NAME client_examples_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/examples_test.sh $<TARGET_FILE:striderd>
           $<TARGET_FILE:pose_request> $<TARGET_FILE:game_server>)
+
+# strider-load against a striderd on a free port.
+add_test(NAME strider_load_reports_the_load
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/load_test.sh $<TARGET_FILE:striderd> $<TARGET_FILE:strider-load>)
