@@ -8,6 +8,7 @@ packages=(
   libboost1.81-dev nlohmann-json3-dev libtinyxml2-dev libglm-dev catch2
   liborocos-kdl-dev  # benchmarks and cross-checks only: the peer we measure against
   python3-jsonschema  # tests: proto/check_examples.py validates the protocol's examples
+  python3-websockets  # the Python client example and its test
 )
 
 missing=()

@@ -96,3 +96,8 @@ add_test(NAME client_examples_run
 # strider-load against a striderd on a free port.
 add_test(NAME strider_load_reports_the_load
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/load_test.sh $<TARGET_FILE:striderd> $<TARGET_FILE:strider-load>)
+
+# The Python client example (needs python3-websockets) against a striderd on free ports.
+add_test(NAME python_client_example_runs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/python_example_test.sh $<TARGET_FILE:striderd>
+          ${PROJECT_SOURCE_DIR}/client-examples/python/pose_and_stream.py)
