@@ -175,6 +175,19 @@ std::vector<HumanoidSummary> Client::humanoids() {
 
 Json Client::describe(const std::string& humanoid) { return call("humanoid.describe", {{"humanoid", humanoid}}); }
 
+HumanoidSummary Client::load_humanoid(const std::string& name, const std::string& xml, Json fields) {
+  fields["name"] = name;
+  if (!fields.contains("file")) fields["xml"] = xml;
+  const Json result = call("humanoid.load", std::move(fields));
+  return {result.at("name").get<std::string>(), result.at("joints").get<std::size_t>(), result.at("height").get<double>()};
+}
+
+void Client::unload_humanoid(const std::string& name, const std::optional<std::string>& token) {
+  Json fields = {{"humanoid", name}};
+  if (token) fields["token"] = *token;
+  call("humanoid.unload", std::move(fields));
+}
+
 std::map<std::string, Vec3> Client::forward_kinematics(const std::string& humanoid, const std::map<std::string, Quat>& rotations,
                                                        const Vec3& root) {
   Json fields = {{"humanoid", humanoid}, {"root", root}, {"rotations", Json::object()}};

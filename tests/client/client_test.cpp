@@ -64,6 +64,25 @@ TEST_CASE("the client's typed calls answer over TCP and WebSocket", "[client]") 
   }
 }
 
+TEST_CASE("the client loads and unloads humanoids, with the server's token", "[client]") {
+  Daemon daemon({"--token", "secret"});
+  Client client(tcp_of(daemon));
+  const std::string stick = "<Humanoid><name>Stick</name><Joint name=\"HumanoidRoot\" center=\"0 1 0\">"
+                            "<Joint name=\"skullbase\" center=\"0 1.7 0\"/></Joint></Humanoid>";
+  try {
+    client.load_humanoid("Stick", stick);
+    FAIL("loaded without the token");
+  } catch (const ServerError& error) {
+    CHECK(error.code() == "unauthorized");
+  }
+  const HumanoidSummary loaded = client.load_humanoid("Stick", stick, {{"token", "secret"}});
+  CHECK(loaded.joints == 2);
+  CHECK(loaded.height == Approx(0.7));
+  CHECK(client.humanoids().size() == 2);
+  client.unload_humanoid("Stick", "secret");
+  CHECK(client.humanoids().size() == 1);
+}
+
 TEST_CASE("a refused request is a ServerError with the server's code and field", "[client]") {
   Daemon daemon;
   Client client(tcp_of(daemon));

@@ -102,6 +102,9 @@ class Client {
   ServerInfo info();
   std::vector<HumanoidSummary> humanoids();
   Json describe(const std::string& humanoid);
+  // humanoid.load of XML text; `fields` may add "frame" and "token" (and "file" instead of "xml").
+  HumanoidSummary load_humanoid(const std::string& name, const std::string& xml, Json fields = Json::object());
+  void unload_humanoid(const std::string& name, const std::optional<std::string>& token = std::nullopt);
   // World positions of every joint for local rotations (joints not named stay at rest).
   std::map<std::string, Vec3> forward_kinematics(const std::string& humanoid, const std::map<std::string, Quat>& rotations = {},
                                                  const Vec3& root = {});
