@@ -129,7 +129,10 @@ Json Client::read_reply(std::uint64_t id) {
       early_.emplace_back(false, std::move(bytes));
       continue;
     }
-    if (message.value("id", Json()) != Json(id)) continue;  // no other request is outstanding
+    // One request is outstanding at a time: a reply without an id (to a request the server could
+    // not read, such as one over its size limit) is its reply too.
+    const Json replied = message.value("id", Json());
+    if (!replied.is_null() && replied != Json(id)) continue;
     if (message.at("ok").get<bool>()) return std::move(message.at("result"));
     const Json& error = message.at("error");
     throw ServerError(error.at("code").get<std::string>(), error.at("message").get<std::string>(),

@@ -107,6 +107,13 @@ TEST_CASE("a refused request is a ServerError with the server's code and field",
     CHECK(error.field() == "$.root[1]");
   }
   CHECK(client.info().protocol == 1);  // the connection goes on
+  try {
+    client.call("server.info", {{"padding", std::string(2u << 20, 'x')}});  // over the 1 MiB limit: not read
+    FAIL("no error");
+  } catch (const ServerError& error) {
+    CHECK(error.code() == "limit_exceeded");
+  }
+  CHECK(client.info().protocol == 1);
   CHECK_THROWS_AS(Client(Endpoint{"127.0.0.1", free_port(), Transport::tcp}), ConnectionError);
 }
 
