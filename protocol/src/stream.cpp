@@ -1,6 +1,7 @@
 #include "strider/protocol/stream.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -53,27 +54,19 @@ void append_integer(std::string& out, Integer value) {
   out.append(text, std::to_chars(text, text + sizeof text, value).ptr);
 }
 
-void append_vector(std::string& out, const glm::dvec3& v) {
+// [a,b,...]: a vector's or a quaternion's components.
+template <std::size_t N>
+void append_numbers(std::string& out, const std::array<double, N>& numbers) {
   out.push_back('[');
-  append_number(out, v.x);
-  out.push_back(',');
-  append_number(out, v.y);
-  out.push_back(',');
-  append_number(out, v.z);
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i > 0) out.push_back(',');
+    append_number(out, numbers[i]);
+  }
   out.push_back(']');
 }
 
-void append_rotation(std::string& out, const glm::dquat& q) {
-  out.push_back('[');
-  append_number(out, q.w);
-  out.push_back(',');
-  append_number(out, q.x);
-  out.push_back(',');
-  append_number(out, q.y);
-  out.push_back(',');
-  append_number(out, q.z);
-  out.push_back(']');
-}
+void append_vector(std::string& out, const glm::dvec3& v) { append_numbers<3>(out, {v.x, v.y, v.z}); }
+void append_rotation(std::string& out, const glm::dquat& q) { append_numbers<4>(out, {q.w, q.x, q.y, q.z}); }
 
 // Binary frames (PROTOCOL.md, "Binary frames").
 constexpr char binary_magic[4] = {'S', 'T', 'R', 'F'};
@@ -131,6 +124,13 @@ void WalkStream::characters_changed() {
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     sample_source_[c] = first_of_walk.emplace(characters_[c].walk_key, c).first->second;
   }
+  json_bound_ = 128;
+  binary_size_ = binary_header_bytes;
+  for (const Character& character : characters_) {
+    const std::size_t joints = character.pose.local_rotations.size();
+    json_bound_ += 64 + json_number_bound * (3 + 4 * joints + (positions_ ? 3 * joints : 0));
+    binary_size_ += 2 + 12 + rotation_bytes * joints + (positions_ ? 12 * joints : 0);
+  }
 }
 
 WalkStream::~WalkStream() = default;
@@ -158,13 +158,8 @@ void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string&
 }
 
 void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& out) {
-  std::size_t bound = 128;
-  for (const Character& character : characters_) {
-    const std::size_t joints = character.pose.local_rotations.size();
-    bound += 64 + json_number_bound * (3 + 4 * joints + (positions_ ? 3 * joints : 0));
-  }
   out.clear();
-  if (out.capacity() < bound) out.reserve(bound);
+  if (out.capacity() < json_bound_) out.reserve(json_bound_);
   out.append(R"({"event":"frame","stream":)");
   append_integer(out, id);
   out.append(R"(,"seq":)");
@@ -198,12 +193,7 @@ void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& 
 }
 
 void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string& out) {
-  std::size_t size = binary_header_bytes;
-  for (const Character& character : characters_) {
-    const std::size_t joints = character.pose.local_rotations.size();
-    size += 2 + 12 + rotation_bytes * joints + (positions_ ? 12 * joints : 0);
-  }
-  out.resize(size);
+  out.resize(binary_size_);
   char* at = out.data();
   at = std::copy(std::begin(binary_magic), std::end(binary_magic), at);
   at = put(at, binary_version);

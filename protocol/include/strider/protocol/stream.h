@@ -45,7 +45,8 @@ class WalkStream {
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
 
   std::vector<Character>& characters() { return characters_; }
-  // After characters' walks change: which characters share a walk, and so its samples.
+  // After characters' walks change: which characters share a walk, and so its samples; and the
+  // frames' sizes.
   void characters_changed();
 
  private:
@@ -54,6 +55,8 @@ class WalkStream {
 
   std::vector<Character> characters_;
   std::vector<std::size_t> sample_source_;  // per character, the first character of its walk
+  std::size_t json_bound_ = 0;   // bytes a JSON frame may take at most
+  std::size_t binary_size_ = 0;  // bytes of a binary frame
   StreamTiming timing_;
   FrameEncoding encoding_;
   bool positions_;
@@ -66,10 +69,9 @@ struct StreamTotals {
   std::uint64_t next_frame = 0;
 };
 
-// Why a stream ended, as its closed event says: "stopped" (stream.stop), "finished" (its last frame
-// sent), "shutdown" (the server is going down), "slow_reader" (its connection fell behind for too
-// long), "closed" (its connection closed).
 // The closed event of a stream: a JSON object without a newline (PROTOCOL.md, "Stream events").
+// `reason` says why it ended: "finished" (its last frame sent), "shutdown" (the server is going
+// down) or "slow_reader" (its connection fell behind for too long).
 std::string stream_closed_event(std::uint32_t id, std::string_view reason, const StreamTotals& totals);
 
 // The streams of one connection, kept by the transport. Every call comes from the connection's own
