@@ -42,14 +42,12 @@ enum class Payload { text, binary };
 // Why a connection ends: the client left, or the server winds it down.
 enum class Ending { client, shutdown, slow_reader, idle };
 
-std::string_view reason_of(Ending ending) {
-  switch (ending) {
-    case Ending::client: return "closed";
-    case Ending::shutdown: return "shutdown";
-    case Ending::slow_reader: return "slow_reader";
-    case Ending::idle: return "idle";
-  }
-  return "closed";
+// What the streams' closed events say when the server ends a connection; nothing for a client
+// gone (none would read it) or an idle connection (it has no stream).
+std::optional<std::string_view> closed_reason_of(Ending ending) {
+  if (ending == Ending::shutdown) return "shutdown";
+  if (ending == Ending::slow_reader) return "slow_reader";
+  return std::nullopt;
 }
 
 struct StreamState {
@@ -396,7 +394,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   void wind_down(Ending ending) {
     if (ending_) return;
     ending_ = ending;
-    const auto reason = ending == Ending::client ? std::nullopt : std::optional(reason_of(ending));
+    const auto reason = closed_reason_of(ending);
     while (!streams_.empty()) end_stream(*streams_.begin()->second, reason);
     wake_writer_.notify();
     room_.notify();
