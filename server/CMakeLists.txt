@@ -7,7 +7,10 @@ add_executable(striderd
   src/metrics.cpp
   src/server.cpp
   src/session.cpp
+  src/web_files.cpp
 )
+include(GNUInstallDirs)
+target_compile_definitions(striderd PRIVATE STRIDER_INSTALLED_WEB_ROOT="${CMAKE_INSTALL_FULLDATADIR}/strider/web")
 target_link_libraries(striderd PRIVATE strider::protocol Boost::headers Threads::Threads nlohmann_json::nlohmann_json
                                        strider::warnings)
 install(TARGETS striderd RUNTIME DESTINATION bin)

@@ -26,7 +26,8 @@ constexpr const char* version = "0.1.0";
 constexpr const char* help = R"(usage: striderd [options]
 
 Serves the strider protocol (proto/PROTOCOL.md): newline-delimited JSON on a TCP port, and on an HTTP
-port GET /livez, /readyz, /metrics and WebSocket at /ws. Starts with the embedded Little humanoid.
+port GET /livez, /readyz, /metrics, the web viewer at / and WebSocket at /ws. Starts with the
+embedded Little humanoid.
 
 options:
   --host ADDRESS            listen address (default 127.0.0.1)
@@ -34,6 +35,7 @@ options:
   --http-port N             HTTP and WebSocket port (default 7601; 0: a free port)
   --threads N               worker threads (default: one per core)
   --models DIR              humanoid files humanoid.load may name, each also loaded at start
+  --web-root DIR            the files served at /: the web viewer (default: the installed one)
   --token T                 required by humanoid.load and humanoid.unload (or STRIDER_TOKEN)
   --config FILE             a JSON object of these options, by their names without "--"
   --max-connections N       (default 1024)
@@ -81,6 +83,7 @@ void apply(ServerOptions& options, std::string_view name, const std::string& val
   else if (name == "http-port") options.http_port = number<unsigned short>(name, value);
   else if (name == "threads") options.threads = number<unsigned>(name, value);
   else if (name == "models") options.service.models_directory = value;
+  else if (name == "web-root") options.web_root = value;
   else if (name == "token") options.service.token = value;
   else if (name == "max-connections") limits.max_connections = number<std::size_t>(name, value);
   else if (name == "idle-timeout") limits.idle_timeout_seconds = positive(name, number<double>(name, value));
@@ -174,6 +177,7 @@ int main(int argc, char** argv) {
   try {
     strider::server::Server server(options);
     server.load_models();
+    server.load_web_files();
     server.listen();
     std::printf("striderd listening tcp=%s:%u http=%s:%u\n", options.host.c_str(), server.tcp_port(),
                 options.host.c_str(), server.http_port());

@@ -62,9 +62,13 @@ http::response<http::string_body> route(State& state, const http::request<http::
   } else if (target == "/metrics") {
     response.set(http::field::content_type, "text/plain; version=0.0.4");
     response.body() = state.metrics.text();
+  } else if (const WebFile* file = state.web_files.find(target)) {
+    response.set(http::field::content_type, file->content_type);
+    response.set(http::field::cache_control, "no-cache");
+    response.body() = file->body;
   } else {
     response.result(http::status::not_found);
-    response.body() = "no such route\n";
+    response.body() = target == "/" ? "no web viewer here: start striderd with --web-root DIR\n" : "no such route\n";
   }
   response.prepare_payload();
   return response;
@@ -181,6 +185,17 @@ void Server::load_models() {
         "models: " + file + (answer.outcome == "ok" ? " loaded as " + name : ": " + answer.reply));
   }
   if (ec) log(*state_, LogLevel::warning, "models: cannot list " + directory->string() + ": " + ec.message());
+}
+
+void Server::load_web_files() {
+  const auto& given = state_->options.web_root;
+  const std::filesystem::path root = given.value_or(STRIDER_INSTALLED_WEB_ROOT);
+  if (!given && !std::filesystem::is_directory(root)) {
+    log(*state_, LogLevel::info, "no web viewer: " + root.string() + " is not there (--web-root)");
+    return;
+  }
+  state_->web_files = WebFiles(root);
+  log(*state_, LogLevel::info, "web viewer: " + std::to_string(state_->web_files.size()) + " files from " + root.string());
 }
 
 unsigned short Server::tcp_port() const { return state_->tcp_acceptor.local_endpoint().port(); }

@@ -17,6 +17,7 @@
 #include <boost/asio/signal_set.hpp>
 
 #include "server.h"
+#include "web_files.h"
 
 namespace strider::server {
 
@@ -26,6 +27,7 @@ struct Server::State {
   ServerOptions options;
   protocol::Service service;
   Metrics metrics;
+  WebFiles web_files;
   boost::asio::io_context io;
   boost::asio::ip::tcp::acceptor tcp_acceptor{io};
   boost::asio::ip::tcp::acceptor http_acceptor{io};

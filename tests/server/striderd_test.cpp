@@ -359,6 +359,39 @@ TEST_CASE("striderd loads the models directory and loads files only from it", "[
   std::filesystem::remove_all(directory);
 }
 
+TEST_CASE("striderd serves the web root's files at /, read at start, and nothing outside it", "[server]") {
+  const std::filesystem::path directory = std::filesystem::temp_directory_path() / "striderd_test_web";
+  std::filesystem::remove_all(directory);
+  std::filesystem::create_directories(directory / "root" / "lib");
+  const auto write = [](const std::filesystem::path& path, const std::string& text) { std::ofstream(path) << text; };
+  write(directory / "root" / "index.html", "<!doctype html><title>viewer</title>");
+  write(directory / "root" / "lib" / "viewer.js", "export const answer = 42;");
+  write(directory / "secret.txt", "outside the web root");
+  Daemon daemon({"--web-root", (directory / "root").string()});
+
+  const auto index = get(daemon.http_port(), "/");
+  CHECK(index.result() == http::status::ok);
+  CHECK(index[http::field::content_type] == "text/html; charset=utf-8");
+  CHECK(index.body() == "<!doctype html><title>viewer</title>");
+  const auto script = get(daemon.http_port(), "/lib/viewer.js?v=2");
+  CHECK(script.result() == http::status::ok);
+  CHECK(script[http::field::content_type] == "text/javascript; charset=utf-8");
+  CHECK(script.body() == "export const answer = 42;");
+  CHECK(get(daemon.http_port(), "/index.html").body() == index.body());
+
+  CHECK(get(daemon.http_port(), "/../secret.txt").result() == http::status::not_found);
+  CHECK(get(daemon.http_port(), "/lib/../../secret.txt").result() == http::status::not_found);
+  CHECK(get(daemon.http_port(), "/%2e%2e/secret.txt").result() == http::status::not_found);
+  write(directory / "root" / "later.js", "written after the start");
+  CHECK(get(daemon.http_port(), "/later.js").result() == http::status::not_found);
+  CHECK(get(daemon.http_port(), "/livez").result() == http::status::ok);
+  std::filesystem::remove_all(directory);
+}
+
+TEST_CASE("striderd will not start on a web root it cannot read", "[server]") {
+  CHECK(run("--web-root /no/such/web/root") == 1);
+}
+
 TEST_CASE("every operation answers over TCP and WebSocket, and each fault has its error", "[server]") {
   Daemon daemon({"--token", "secret"});
   std::ifstream wave_file(STRIDER_MODELS_DIR "/wave.motion.json");
