@@ -1,15 +1,23 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages strider builds, tests and benchmarks with. Idempotent: packages
-# already present are skipped, and apt-get runs (update first) only when something is missing.
+# install-deps.sh [--tests]: installs the Debian 12 packages strider builds with, and with --tests
+# also those only its tests need. Idempotent: packages already present are skipped, and
+# apt-get runs (update first) only when something is missing.
 set -euo pipefail
 
 packages=(
   g++ cmake make
   libboost1.81-dev nlohmann-json3-dev libtinyxml2-dev libglm-dev catch2
   liborocos-kdl-dev  # benchmarks and cross-checks only: the peer we measure against
-  python3-jsonschema  # tests: proto/check_examples.py validates the protocol's examples
-  python3-websockets  # the Python client example and its test
 )
+# The web viewer is bundled with npm; a machine with a Node.js of its own keeps it.
+if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
+if [[ ${1:-} == --tests ]]; then
+  packages+=(
+    python3-jsonschema  # proto/check_examples.py validates the protocol's examples
+    python3-websockets  # the Python client example and its test
+    chromium fonts-liberation  # the web viewer's test drives it headless
+  )
+fi
 
 missing=()
 for package in "${packages[@]}"; do

@@ -101,3 +101,20 @@ add_test(NAME strider_load_reports_the_load
 add_test(NAME python_client_example_runs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/python_example_test.sh $<TARGET_FILE:striderd>
           ${PROJECT_SOURCE_DIR}/client-examples/python/pose_and_stream.py)
+
+# The web viewer in headless Chromium (Debian's chromium; playwright-core from the npm registry,
+# pinned by tests/web/package-lock.json), served by a striderd on free ports. The screenshot it
+# takes is kept in test-artifacts/.
+find_program(NPM npm REQUIRED)
+set(playwright_stamp ${CMAKE_CURRENT_BINARY_DIR}/web/node_modules/.package-lock.json)
+add_custom_command(OUTPUT ${playwright_stamp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/web
+  COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${CMAKE_CURRENT_BINARY_DIR}/web
+  COMMAND ${NPM} ci --prefix ${CMAKE_CURRENT_BINARY_DIR}/web --no-audit --no-fund --loglevel=error
+  DEPENDS web/package.json web/package-lock.json
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/web
+  COMMENT "npm ci: playwright-core for the viewer's test")
+add_custom_target(viewer_test_browser_driver ALL DEPENDS ${playwright_stamp})
+add_test(NAME web_viewer_walks_in_chromium
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.sh $<TARGET_FILE:striderd> ${PROJECT_BINARY_DIR}/web
+          ${CMAKE_CURRENT_BINARY_DIR}/web/node_modules ${PROJECT_BINARY_DIR}/test-artifacts/viewer.png)
