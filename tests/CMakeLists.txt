@@ -116,5 +116,6 @@ add_custom_command(OUTPUT ${playwright_stamp}
   COMMENT "npm ci: playwright-core for the viewer's test")
 add_custom_target(viewer_test_browser_driver ALL DEPENDS ${playwright_stamp})
 add_test(NAME web_viewer_walks_in_chromium
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.sh $<TARGET_FILE:striderd> ${PROJECT_BINARY_DIR}/web
-          ${CMAKE_CURRENT_BINARY_DIR}/web/node_modules ${PROJECT_BINARY_DIR}/test-artifacts/viewer.png)
+  COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.cjs $<TARGET_FILE:striderd> ${PROJECT_BINARY_DIR}/web
+          ${PROJECT_BINARY_DIR}/test-artifacts/viewer.png)
+set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/web/node_modules")

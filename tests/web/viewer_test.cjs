@@ -1,11 +1,14 @@
 // Drives the web viewer in headless Chromium (playwright-core, Debian's chromium):
-//   node viewer_test.cjs URL SCREENSHOT
-// The page connects, frames arrive and animate a canvas that is not blank, a gait slider changes
-// the walk, a gait the server refuses is reported and changes nothing, a click places a hand goal
-// that ik.solve answers on every frame. Saves a screenshot; exits non-zero on the first failure.
+//   node viewer_test.cjs STRIDERD WEB_ROOT SCREENSHOT
+// Serves WEB_ROOT from a striderd on free ports. The page connects, frames arrive and animate a
+// canvas that is not blank, gait sliders change the walk, a gait the server refuses is reported
+// and changes nothing, a click places a hand goal that ik.solve answers on every frame, and when
+// the server restarts the page resumes the walk at the next frame. Saves a screenshot; exits
+// non-zero on the first failure.
+const { spawn } = require('node:child_process');
 const { chromium } = require('playwright-core');
 
-const [url, screenshotPath] = process.argv.slice(2);
+const [striderd, webRoot, screenshotPath] = process.argv.slice(2);
 const browserFlags = [
   '--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
   '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader',
@@ -47,7 +50,31 @@ async function setSlider(page, name, value) {
   }, [name, value]);
 }
 
+// Starts striderd (on a free HTTP port, or on `httpPort`) and resolves once it listens.
+function startStriderd(httpPort = 0) {
+  const args = ['--port', '0', '--http-port', String(httpPort), '--log-level', 'error', '--web-root', webRoot];
+  const server = spawn(striderd, args, { stdio: ['ignore', 'pipe', 'inherit'] });
+  return new Promise((resolve, reject) => {
+    let output = '';
+    server.stdout.on('data', (data) => {
+      output += data;
+      const listening = /http=[^:]+:(\d+)/.exec(output);
+      if (listening) resolve({ server, httpPort: Number(listening[1]) });
+    });
+    server.on('exit', (code) => reject(new Error(`striderd exited with ${code} before listening`)));
+  });
+}
+
+function stopStriderd(server) {
+  return new Promise((resolve) => {
+    server.on('exit', resolve);
+    server.kill('SIGTERM');
+  });
+}
+
 async function main() {
+  let { server, httpPort } = await startStriderd();
+  const url = `http://127.0.0.1:${httpPort}/`;
   const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: browserFlags });
   const page = await browser.newPage({ viewport: { width: 1100, height: 700 } });
   const pageErrors = [];
@@ -101,6 +128,16 @@ async function main() {
     check(typeof ik.reached === 'boolean' && Number.isFinite(ik.residual),
       `a click places a hand goal, solved every frame (reached ${ik.reached}, residual ${ik.residual.toFixed(3)})`);
 
+    const beforeRestart = await page.evaluate(() => ({ ...window.strider }));
+    await stopStriderd(server);
+    await page.waitForFunction(() => !window.strider.connected, null, { timeout: 5000 });
+    ({ server } = await startStriderd(httpPort));
+    await page.waitForFunction((seq) => window.strider.connected && window.strider.lastSeq > seq + 30, beforeRestart.lastSeq,
+      { timeout: 15000 });
+    const resumed = await page.evaluate(() => ({ ...window.strider }));
+    check(resumed.gaps === beforeRestart.gaps,
+      `after a server restart the walk resumes at the next frame (seq ${beforeRestart.lastSeq} -> ${resumed.lastSeq}, no gap)`);
+
     await page.screenshot({ path: screenshotPath });
     console.log(`screenshot: ${screenshotPath}`);
     const last = await page.evaluate(() => ({ ...window.strider }));
@@ -108,6 +145,7 @@ async function main() {
     console.log(`frames ${last.frames}, gaps ${last.gaps}, ik solves ${last.ikSolves}`);
   } finally {
     await browser.close();
+    server.kill('SIGTERM');
   }
 }
 

@@ -5,7 +5,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
-import { Connection, serverUrl } from './connection.js';
+import { Connection, ServerError, serverUrl } from './connection.js';
 import { GaitPanel, gaitSliders } from './controls.js';
 import { Figure } from './figure.js';
 import { Skeleton, normalized } from './skeleton.js';
@@ -296,8 +296,11 @@ class Viewer {
         ? `reached · swivel ${(solution.swivel / (Math.PI / 180)).toFixed(1)}°`
         : `out of reach by ${solution.residual.toFixed(3)} units`;
     } catch (error) {
-      this.report(error);
-      this.clearGoal();
+      // a dropped connection is onClose's to handle; the goal stays for the resumed walk
+      if (error instanceof ServerError) {
+        this.report(error);
+        this.clearGoal();
+      }
     } finally {
       this.ikInFlight = false;
       const waiting = this.ikWaiting;
