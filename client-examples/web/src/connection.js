@@ -29,6 +29,7 @@ export class Connection {
 
   // Sends one request; resolves with its result, rejects with a ServerError.
   request(op, fields = {}) {
+    if (this.socket.readyState !== WebSocket.OPEN) return Promise.reject(new Error('connection closed'));
     const id = this.nextId++;
     this.socket.send(JSON.stringify({ id, op, ...fields }));
     return new Promise((resolve, reject) => this.pending.set(id, { op, resolve, reject }));
