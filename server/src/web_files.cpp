@@ -34,7 +34,7 @@ WebFiles::WebFiles(const std::filesystem::path& root) {
   std::size_t total = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
     if (!entry.is_regular_file()) continue;
-    const std::string url = "/" + entry.path().lexically_relative(root).generic_string();
+    const std::string url = std::string("/").append(entry.path().lexically_relative(root).generic_string());
     WebFile file{std::string(content_type_of(url)), read_file(entry.path())};
     total += file.body.size();
     if (total > max_total_bytes) throw std::runtime_error("web root: " + root.string() + " holds more than 64 MiB");
