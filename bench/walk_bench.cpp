@@ -1,9 +1,11 @@
 // bench_walk: walking frames per second on one thread for the Little humanoid. A frame is the full
 // pose (pelvis and gait determinants, both legs by the SRS solver, arms, spine) and forward
 // kinematics of every joint. Compared with the thesis's 397 frames/s (Pentium 4 1.4 GHz, with
-// rendering). Method: bench/README.md.
+// rendering). Also what building a walk on a ground path costs (the pelvis-height and swing fits),
+// which a stream pays once per distinct walk, in frames' worth of sampling. Method: bench/README.md.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdio>
@@ -47,6 +49,21 @@ double run(Walker& walker, std::size_t frames) {
   return static_cast<double>(frames) / std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// A walk on a curving ground path, as a character of a stream with a route of its own is built.
+struct WalkBuilder {
+  motion::SharedSkeleton skeleton = motion::little_humanoid();
+  motion::ResolvedGait gait = motion::resolve_gait({}, skeleton->body_height()).value();
+  double checksum = 0.0;
+
+  void operator()(std::size_t i) {
+    const double x = 0.01 * static_cast<double>(i % 100);
+    const std::array<motion::CurvePoint<2>, 3> route = {motion::CurvePoint<2>(x, 0.0), motion::CurvePoint<2>(x, 10.0),
+                                                        motion::CurvePoint<2>(5.0, 15.0)};
+    const auto walk = motion::Walk::build(skeleton, gait, motion::Curve<2>::cardinal(route).value()).value();
+    checksum += walk.changes_from();
+  }
+};
+
 }  // namespace
 
 int main() {
@@ -64,4 +81,14 @@ int main() {
   std::printf("checksum %g\n", walker.checksum);
   std::printf("figure walk_frames_per_s %.0f frames/s\n", median);
   std::printf("figure walk_vs_thesis %.0f x\n", median / thesis_frames_per_s);
+
+  WalkBuilder builder;
+  const std::size_t builds = bench::calls_per_run(builder);
+  std::vector<double> build_ns;
+  for (int i = 0; i < bench::run_count; ++i) build_ns.push_back(bench::time_run(builder, builds));
+  const double build_us = bench::median(build_ns) / 1e3;
+  std::printf("Walk::build on a 3-knot ground path: %.0f us (median of %d runs of %zu builds; checksum %g)\n", build_us,
+              bench::run_count, builds, builder.checksum);
+  std::printf("figure walk_build_us %.0f us\n", build_us);
+  std::printf("figure walk_build_in_frames %.0f frames\n", build_us * 1e-6 * median);
 }

@@ -318,6 +318,12 @@ typename Curve<N>::Point Curve<N>::tangent_at_length(double s) const {
   return direction_near(parameter_at_length(s));
 }
 
+template <int N>
+typename Curve<N>::PointAndTangent Curve<N>::point_and_tangent_at_length(double s) const {
+  const double u = parameter_at_length(s);
+  return {at(u), direction_near(u)};
+}
+
 // The direction of travel at u (see tangent_at_length): leaving u, looking further along the curve
 // past pieces that are single points; failing that (and at the very end), arriving at u.
 template <int N>

@@ -387,19 +387,38 @@ std::optional<std::string> Walk::build_swing(int side, double lift) {
   return build_swing_of(swing_[side], swing_[side].span, swing_start_rise_[side], lift, gait_.swing_time, 0.5);
 }
 
-// The lift at which the swinging knee peaks at swing_knee_peak, by the secant method.
+// The lift at which the swinging knee peaks at swing_knee_peak, by the secant method, over the
+// first swing of `side`. Only the swing path changes with the lift: the hip along the swing and the
+// plants it swings between are found once.
 std::optional<std::string> Walk::fit_swing(int side) {
-  const auto peak_flexion = [this, side](double lift) {
+  constexpr int intervals = 100;
+  const double first_strike = side * gait_.step_time;
+  std::array<double, intervals + 1> times{};
+  std::array<glm::dvec3, intervals + 1> hips{};
+  for (int i = 0; i <= intervals; ++i) {
+    times[i] = first_strike + gait_.stance_time + gait_.swing_time * i / intervals;
+    hips[i] = hip_position(side, times[i]);
+  }
+  glm::dvec3 lift_off;
+  glm::dquat lift_off_foot;
+  planted_foot(side, first_strike, toe_off_rise_, lift_off, lift_off_foot);
+  glm::dvec3 landing;
+  glm::dquat landing_foot;
+  planted_foot(side, first_strike + gait_.cycle_time, 0.0, landing, landing_foot);
+  const auto peak_flexion = [&](double lift) {
     if (build_swing(side, lift)) return 0.0;
     double peak = 0.0;
-    const double first_strike = side * gait_.step_time;
-    for (int i = 0; i <= 100; ++i) {
-      const double time = first_strike + gait_.stance_time + gait_.swing_time * i / 100.0;
+    for (int i = 0; i <= intervals; ++i) {
       glm::dvec3 ankle;
       glm::dquat foot;
-      place_foot(side, time, ankle, foot);
-      const double reach = glm::length(ankle - hip_position(side, time));
-      peak = std::max(peak, flexion_at_reach(thigh_[side], shank_[side], reach));
+      const FootPhase phase = foot_phase(side, times[i]);
+      if (phase.cycle == 0 && phase.since_strike > gait_.stance_time) {
+        swing_foot(swing_[side], phase.since_strike - gait_.stance_time, lift_off, lift_off_foot, landing, landing_foot,
+                   ankle, foot);
+      } else {
+        place_foot(side, times[i], ankle, foot);  // the ends, where rounding puts them in a stance
+      }
+      peak = std::max(peak, flexion_at_reach(thigh_[side], shank_[side], glm::length(ankle - hips[i])));
     }
     return peak;
   };
@@ -428,8 +447,7 @@ Walk::Ground Walk::ground_at(double steady_distance) const {
   }
   const Curve<2>& path = *ground_path_;
   const double along = std::clamp(distance, 0.0, path.length());
-  const CurvePoint<2> point = path.at_length(along);
-  const CurvePoint<2> tangent = path.tangent_at_length(along);
+  const auto [point, tangent] = path.point_and_tangent_at_length(along);
   const double beyond = distance - along;  // past either end: straight on along the end tangent
   ground.point = {point.x + beyond * tangent.x, 0.0, point.y + beyond * tangent.y};
   ground.forward = {tangent.x, 0.0, tangent.y};
@@ -504,12 +522,16 @@ void Walk::planted_foot(int side, double strike_time, double rise, glm::dvec3& a
   ankle = toe - orientation * toe_from_ankle;
 }
 
-void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const {
+Walk::FootPhase Walk::foot_phase(int side, double time) const {
   const double first_strike = side * gait_.step_time;
   // A time a rounding error before a heel strike counts as the strike itself.
   const double cycles = std::floor((time - first_strike) / gait_.cycle_time + 1e-12);
   const double strike = first_strike + cycles * gait_.cycle_time;
-  const double since_strike = std::max(0.0, time - strike);
+  return {static_cast<long>(cycles), strike, std::max(0.0, time - strike)};
+}
+
+void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const {
+  const auto [cycle, strike, since_strike] = foot_phase(side, time);
   if (since_strike <= gait_.stance_time) {
     planted_foot(side, strike, heel_rise(since_strike), ankle, orientation);
     return;

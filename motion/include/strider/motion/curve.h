@@ -113,6 +113,12 @@ class Curve {
   // of a spline of tension 1), the direction in which it moves on: leaving that point, or arriving at
   // the end of the curve; the zero vector only if the whole curve is a single point.
   Point tangent_at_length(double s) const;
+  // at_length(s) and tangent_at_length(s) together, for one search of the parameter.
+  struct PointAndTangent {
+    Point point;
+    Point tangent;
+  };
+  PointAndTangent point_and_tangent_at_length(double s) const;
   // Fills `out` with points equally spaced in arc length from the start to the end, both included
   // (thesis fig. 4.5). One point is the start; none, nothing.
   void sample_equally(std::span<Point> out) const;

@@ -135,6 +135,12 @@ class Walk {
                          double knee_flexion) const;
   double heel_rise(double since_strike) const;
   void planted_foot(int side, double strike_time, double rise, glm::dvec3& ankle, glm::dquat& orientation) const;
+  struct FootPhase {
+    long cycle;           // of the side's gait cycles, from 0 at its first heel strike
+    double strike;        // the time of that cycle's heel strike
+    double since_strike;  // how long ago it was, ≥ 0
+  };
+  FootPhase foot_phase(int side, double time) const;
   void place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const;
 
   SharedSkeleton skeleton_;
