@@ -8,6 +8,7 @@ add_executable(striderd
   src/server.cpp
   src/session.cpp
   src/web_files.cpp
+  src/work_gate.cpp
 )
 include(GNUInstallDirs)
 target_compile_definitions(striderd PRIVATE STRIDER_INSTALLED_WEB_ROOT="${CMAKE_INSTALL_FULLDATADIR}/strider/web")

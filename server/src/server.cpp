@@ -202,11 +202,12 @@ unsigned short Server::tcp_port() const { return state_->tcp_acceptor.local_endp
 unsigned short Server::http_port() const { return state_->http_acceptor.local_endpoint().port(); }
 
 void Server::run() {
+  const unsigned threads = state_->options.threads > 0 ? state_->options.threads : std::max(1u, std::thread::hardware_concurrency());
+  state_->threads = threads;
+  state_->long_work.emplace(std::max(1u, threads - 1));
   asio::co_spawn(state_->io, accept_loop(state_, state_->tcp_acceptor, serve_tcp), asio::detached);
   asio::co_spawn(state_->io, accept_loop(state_, state_->http_acceptor, http_session), asio::detached);
   asio::co_spawn(state_->io, shut_down_on_signal(state_), asio::detached);
-  const unsigned threads = state_->options.threads > 0 ? state_->options.threads : std::max(1u, std::thread::hardware_concurrency());
-  state_->threads = threads;
   log(*state_, LogLevel::info,
       "serving on " + state_->options.host + " with " + std::to_string(threads) + " threads");
   std::vector<std::thread> pool;

@@ -170,17 +170,27 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     return state_->answer(request, this);
   }
 
+  // A turn of the long-work gate when any of `requests` may work long; none otherwise.
+  template <class Requests>
+  awaitable<std::optional<WorkGate::Turn>> turn_for(const Requests& requests) {
+    if (std::none_of(std::begin(requests), std::end(requests), may_work_long)) co_return std::nullopt;
+    co_return co_await state_->long_work->enter();
+  }
+
   // The replies to pipelined requests, in order, one per line. A long run of requests that change
   // nothing (no humanoid.load or .unload, no stream operation) is answered on two threads: the back
-  // half elsewhere in the pool while this strand answers the front half.
+  // half elsewhere in the pool while this strand answers the front half. Lines that may work long
+  // are answered in a turn of the long-work gate.
   awaitable<std::string> answer_all(const std::vector<std::string_view>& lines) {
+    const std::optional<WorkGate::Turn> turn = co_await turn_for(lines);
     constexpr std::size_t worth_sharing = 16;
     const auto changes_something = [](std::string_view line) {
       return line.find("humanoid.load") != std::string_view::npos || line.find("humanoid.unload") != std::string_view::npos ||
              line.find("stream") != std::string_view::npos;
     };
     std::size_t shared_from = lines.size();
-    if (lines.size() >= worth_sharing && state_->threads > 1 && std::none_of(lines.begin(), lines.end(), changes_something)) {
+    if (lines.size() >= worth_sharing && state_->threads > 1 && !turn &&
+        std::none_of(lines.begin(), lines.end(), changes_something)) {
       shared_from = lines.size() / 2;
     }
     std::vector<std::string> back(lines.size() - shared_from);
@@ -549,7 +559,13 @@ class WebSocketSession final : public Session {
         send(error_reply("bad_json", "requests are text messages"));
         continue;
       }
-      co_await reply(answer(beast::buffers_to_string(buffer.data())));
+      const std::string request = beast::buffers_to_string(buffer.data());
+      std::string answered;
+      {
+        const std::optional<WorkGate::Turn> turn = co_await turn_for(std::array{std::string_view(request)});
+        answered = answer(request);
+      }
+      co_await reply(std::move(answered));
     }
   }
 

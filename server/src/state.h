@@ -18,6 +18,7 @@
 
 #include "server.h"
 #include "web_files.h"
+#include "work_gate.h"
 
 namespace strider::server {
 
@@ -36,6 +37,7 @@ struct Server::State {
   std::atomic<std::size_t> connections{0};
   std::atomic<std::uint32_t> next_stream{1};
   unsigned threads = 1;  // of the pool serving `io`
+  std::optional<WorkGate> long_work;  // all threads but one, once `threads` is known
 
   // What shutdown calls to wind each open connection down, by connection number.
   std::mutex closers_mutex;

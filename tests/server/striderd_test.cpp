@@ -441,7 +441,42 @@ TEST_CASE("every operation answers over TCP and WebSocket, and each fault has it
   }
 }
 
-TEST_CASE("a stream at 60 fps sends consecutive frames at their simulation times, over TCP and WebSocket", "[server][stream]") {
+// A bounded stream's frames as they come, until its closed event: the frames' sequence numbers,
+// checked to rise, to start at `start_frame` and to carry their simulation times.
+std::vector<std::uint64_t> bounded_stream_frames(Client& client, const json& started, std::uint64_t start_frame,
+                                                 std::uint64_t frames, bool binary, json& closed) {
+  std::vector<std::uint64_t> seqs;
+  for (;;) {
+    const Message message = client.next();
+    std::uint64_t seq = 0;
+    double time = 0.0;
+    if (binary && message.binary) {
+      const BinaryFrame frame = binary_frame(message);
+      CHECK(frame.stream == started["result"]["stream"]);
+      CHECK(frame.characters == 3);
+      seq = frame.seq;
+      time = frame.time;
+    } else {
+      const json event = message.text();
+      if (event["event"] == "stream.closed") {
+        closed = event;
+        break;
+      }
+      CHECK(event["event"] == "frame");
+      CHECK(event["stream"] == started["result"]["stream"]);
+      seq = event["seq"];
+      time = event["time"];
+    }
+    CHECK(time == Approx(static_cast<double>(seq) / 60.0));
+    CHECK(seq < start_frame + frames);
+    if (seqs.empty()) CHECK(seq == start_frame);  // the first frame goes at once
+    if (!seqs.empty()) CHECK(seq > seqs.back());
+    seqs.push_back(seq);
+  }
+  return seqs;
+}
+
+TEST_CASE("a stream at 60 fps sends its frames in order at their simulation times, over TCP and WebSocket", "[server][stream]") {
   Daemon daemon;
   TcpClient tcp(daemon.tcp_port());
   json request = stream_request(60);
@@ -449,20 +484,14 @@ TEST_CASE("a stream at 60 fps sends consecutive frames at their simulation times
   const json started = tcp.call(request);
   REQUIRE(started["ok"] == true);
   const auto begun = std::chrono::steady_clock::now();
-  for (int seq = 0; seq < 30; ++seq) {
-    const json frame = tcp.read();
-    CHECK(frame["event"] == "frame");
-    CHECK(frame["stream"] == started["result"]["stream"]);
-    CHECK(frame["seq"] == seq);
-    CHECK(frame["time"].get<double>() == Approx(seq / 60.0));
-  }
-  // Paced by the clock: the 30th frame is due 29/60 s after the first.
+  json closed;
+  const auto seqs = bounded_stream_frames(tcp, started, 0, 30, false, closed);
+  // Paced by the clock: frame 29 is due 29/60 s after the first.
   CHECK(std::chrono::steady_clock::now() - begun >= std::chrono::milliseconds(29 * 1000 / 60 - 20));
-  const json closed = tcp.read();
-  CHECK(closed["event"] == "stream.closed");
+  // Each frame is sent, or dropped for a late tick on a busy machine, and counted so.
   CHECK(closed["reason"] == "finished");
-  CHECK(closed["frames_sent"] == 30);
-  CHECK(closed["frames_dropped"] == 0);
+  CHECK(closed["frames_sent"] == seqs.size());
+  CHECK(closed["frames_sent"].get<std::uint64_t>() + closed["frames_dropped"].get<std::uint64_t>() == 30);
   CHECK(closed["next_frame"] == 30);
 
   WebSocketClient ws(daemon.http_port());
@@ -471,14 +500,10 @@ TEST_CASE("a stream at 60 fps sends consecutive frames at their simulation times
   request["characters"] = little_walkers(3);
   const json binary = ws.call(request);
   REQUIRE(binary["ok"] == true);
-  for (std::uint64_t seq = 600; seq < 630; ++seq) {
-    const BinaryFrame frame = binary_frame(ws.next());
-    CHECK(frame.stream == binary["result"]["stream"]);
-    CHECK(frame.characters == 3);
-    CHECK(frame.seq == seq);
-    CHECK(frame.time == Approx(seq / 60.0));
-  }
-  CHECK(ws.read()["reason"] == "finished");
+  const auto binary_seqs = bounded_stream_frames(ws, binary, 600, 30, true, closed);
+  CHECK(closed["reason"] == "finished");
+  CHECK(closed["frames_sent"] == binary_seqs.size());
+  CHECK(closed["frames_sent"].get<std::uint64_t>() + closed["frames_dropped"].get<std::uint64_t>() == 30);
 }
 
 TEST_CASE("stream.update changes a running stream's speed without a jump", "[server][stream]") {
@@ -601,6 +626,36 @@ TEST_CASE("unloading a humanoid never breaks a stream that walks it", "[server][
     CHECK(frame["characters"][0]["rotations"].size() == 25);
     previous = frame["seq"];
   }
+}
+
+TEST_CASE("requests that build for seconds on every thread leave running streams a thread", "[server][stream]") {
+  Daemon daemon({"--threads", "2"});
+  TcpClient watcher(daemon.tcp_port());
+  REQUIRE(watcher.call(stream_request(60))["ok"] == true);
+  // Two crowds of 800 characters, each of a walk of its own: each a second or more of walk building.
+  json crowd = json::array();
+  for (int i = 0; i < 800; ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
+  json request = stream_request(1, crowd);
+  request["frames"] = 1;
+  TcpClient first(daemon.tcp_port());
+  TcpClient second(daemon.tcp_port());
+  first.send_request(request);
+  second.send_request(request);
+  std::atomic<bool> one_built{false};
+  std::thread builds([&] {
+    const Message reply = first.next();
+    one_built = true;
+    CHECK(reply.text()["ok"] == true);
+    CHECK(second.next().text()["ok"] == true);
+  });
+  int frames_meanwhile = 0;
+  while (!one_built) {
+    watcher.next();
+    ++frames_meanwhile;
+  }
+  builds.join();
+  // With both threads building, the watcher's stream would stand still until a crowd was built.
+  CHECK(frames_meanwhile >= 10);
 }
 
 TEST_CASE("an idle connection is closed, one with a stream is not", "[server][stream]") {

@@ -134,9 +134,10 @@ async function main() {
     ({ server } = await startStriderd(httpPort));
     await page.waitForFunction((seq) => window.strider.connected && window.strider.lastSeq > seq + 30, beforeRestart.lastSeq,
       { timeout: 15000 });
-    const resumed = await page.evaluate(() => ({ ...window.strider }));
-    check(resumed.gaps === beforeRestart.gaps,
-      `after a server restart the walk resumes at the next frame (seq ${beforeRestart.lastSeq} -> ${resumed.lastSeq}, no gap)`);
+    const resumed = await page.evaluate(() => window.strider.starts[window.strider.starts.length - 1]);
+    check(resumed.lastSeqBefore >= beforeRestart.lastSeq && resumed.startFrame === resumed.lastSeqBefore + 1 &&
+      resumed.firstSeq === resumed.startFrame,
+      `after a server restart the walk resumes at the next frame (last frame ${resumed.lastSeqBefore}, then ${resumed.firstSeq})`);
 
     await page.screenshot({ path: screenshotPath });
     console.log(`screenshot: ${screenshotPath}`);

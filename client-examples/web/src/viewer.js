@@ -27,6 +27,7 @@ const status = {
   ikSolves: 0,
   ik: null,
   errors: [],
+  starts: [], // each stream started: {stream, startFrame, lastSeqBefore, firstSeq}
 };
 window.strider = status;
 
@@ -137,6 +138,7 @@ class Viewer {
     const character = { humanoid: status.humanoid, gait: this.baseGait, changes: this.changes };
     const result = await this.connection.request('gait.stream', { characters: [character], fps, start_frame: startFrame });
     status.stream = result.stream;
+    status.starts.push({ stream: result.stream, startFrame, lastSeqBefore: status.lastSeq, firstSeq: null });
     if (this.changes.length === 0) this.panel.accept(result.characters[0].gait);
   }
 
@@ -173,6 +175,8 @@ class Viewer {
       return;
     }
     if (event.event !== 'frame') return;
+    const started = status.starts[status.starts.length - 1];
+    if (started.firstSeq === null) started.firstSeq = event.seq;
     if (status.lastSeq >= 0 && event.seq > status.lastSeq + 1) status.gaps += event.seq - status.lastSeq - 1;
     status.lastSeq = event.seq;
     status.frames += 1;
