@@ -1,9 +1,11 @@
 // strider-load: loads a striderd and measures it. Two modes, each for a bounded time:
 //   strider-load ik     --rate R --connections M --seconds S   ik.solve at R requests/s in all
-//   strider-load stream --connections M --characters K --fps F --seconds S [--encoding binary|json]
+//   strider-load stream --connections M --characters K --fps F --seconds S [--encoding binary|json] [--poses]
 // Latency is measured from each request's intended send time, not from when it could be sent, so a
 // stalled server shows as latency rather than as fewer requests (no coordinated omission). Frame
 // lateness is a frame's arrival against its due time, the due times paced from the earliest frame.
+// Frames are read to their header only (stream, number, time), so the generator spends its cores
+// on counting, not on poses, unless --poses decodes every pose as a game client would.
 // Prints text, or one JSON object with --json.
 
 #include <algorithm>
@@ -35,12 +37,14 @@ struct Options {
   double fps = 60.0;
   double seconds = 10.0;
   std::string encoding = "binary";
+  FrameDecoding decoding = FrameDecoding::header;
   bool json = false;
 };
 
 constexpr const char* usage =
     "usage: strider-load ik|stream [--host H] [--port P] [--websocket] [--connections M] [--seconds S]\n"
-    "                   [--rate R] (ik)  [--characters K] [--fps F] [--encoding binary|json] (stream)  [--json]\n";
+    "                   [--rate R] (ik)  [--characters K] [--fps F] [--encoding binary|json] [--poses] (stream)\n"
+    "                   [--json]\n";
 
 Options parse(int argc, char** argv) {
   if (argc < 2) throw std::invalid_argument("no mode");
@@ -62,6 +66,7 @@ Options parse(int argc, char** argv) {
     else if (arg == "--fps") options.fps = std::stod(value());
     else if (arg == "--seconds") options.seconds = std::stod(value());
     else if (arg == "--encoding") options.encoding = value();
+    else if (arg == "--poses") options.decoding = FrameDecoding::poses;
     else if (arg == "--json") options.json = true;
     else throw std::invalid_argument("unknown option " + arg);
   }
@@ -136,7 +141,8 @@ void load_stream(const Options& options, int connection, Tally& tally) {
   std::uint64_t lost = 0;
   std::uint64_t failed = 0;
   try {
-    Stream stream(endpoint, {{"fps", options.fps}, {"frames", frames}, {"encoding", options.encoding}, {"characters", characters}});
+    Stream stream(endpoint, {{"fps", options.fps}, {"frames", frames}, {"encoding", options.encoding}, {"characters", characters}},
+                  50, options.decoding);
     const auto begun = Clock::now();
     std::uint64_t expected = stream.next_frame();
     while (const auto frame = stream.next()) {
@@ -196,7 +202,8 @@ int main(int argc, char** argv) {
                  {"errors", tally.errors},
                  {"error_codes", tally.error_codes}};
   if (ik) report["rate"] = options.rate;
-  else report.update({{"characters_per_connection", options.characters}, {"fps", options.fps}, {"encoding", options.encoding}});
+  else report.update({{"characters_per_connection", options.characters}, {"fps", options.fps}, {"encoding", options.encoding},
+                      {"decoded", options.decoding == FrameDecoding::poses ? "poses" : "header"}});
   if (options.json) {
     std::printf("%s\n", report.dump().c_str());
   } else {

@@ -53,7 +53,7 @@ Quat read_rotation(const std::string& bytes, std::size_t& at) {
   return q;
 }
 
-Frame decode_binary(const std::string& bytes) {
+Frame decode_binary(const std::string& bytes, FrameDecoding decoding) {
   if (bytes.size() < 32 || bytes.compare(0, 4, "STRF") != 0) throw ConnectionError("not a binary frame");
   std::size_t at = 4;
   if (read_at<std::uint16_t>(bytes, at) != 1) throw ConnectionError("a binary frame of an unknown layout version");
@@ -63,6 +63,7 @@ Frame decode_binary(const std::string& bytes) {
   const auto count = read_at<std::uint32_t>(bytes, at);
   frame.seq = read_at<std::uint64_t>(bytes, at);
   frame.time = read_at<double>(bytes, at);
+  if (decoding == FrameDecoding::header) return frame;
   frame.characters.resize(count);
   for (CharacterPose& character : frame.characters) {
     const auto joints = read_at<std::uint16_t>(bytes, at);
@@ -76,6 +77,55 @@ Frame decode_binary(const std::string& bytes) {
   }
   return frame;
 }
+
+// An event's top-level "event", "stream", "seq" and "time", read by a SAX parse that stops at a
+// frame's "characters": a frame's header for the cost of its first few bytes.
+class EventHeaderReader final : public nlohmann::json_sax<Json> {
+ public:
+  std::string event;
+  Frame frame;
+  bool stopped = false;  // at "characters", not at a parse error
+
+  bool key(string_t& name) override {
+    if (depth_ != 1) return true;
+    if (name == "characters") {
+      stopped = true;
+      return false;
+    }
+    member_ = name;
+    return true;
+  }
+  bool string(string_t& value) override {
+    if (depth_ == 1 && member_ == "event") event = value;
+    return true;
+  }
+  bool number_unsigned(number_unsigned_t value) override {
+    if (depth_ != 1) return true;
+    if (member_ == "stream") frame.stream = static_cast<std::uint32_t>(value);
+    if (member_ == "seq") frame.seq = value;
+    if (member_ == "time") frame.time = static_cast<double>(value);
+    return true;
+  }
+  bool number_integer(number_integer_t value) override { return number_unsigned(static_cast<number_unsigned_t>(value)); }
+  bool number_float(number_float_t value, const string_t&) override {
+    if (depth_ == 1 && member_ == "time") frame.time = value;
+    return true;
+  }
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return ++depth_, true; }
+  bool end_object() override { return --depth_, true; }
+  bool start_array(std::size_t) override { return ++depth_, true; }
+  bool end_array() override { return --depth_, true; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& error) override {
+    throw ConnectionError(std::string("a server message is not JSON: ").append(error.what()));
+  }
+
+ private:
+  int depth_ = 0;
+  std::string member_;
+};
 
 Frame decode_json(const Json& event) {
   Frame frame;
@@ -99,8 +149,13 @@ Frame decode_json(const Json& event) {
 ServerError::ServerError(std::string code, const std::string& message, std::optional<std::string> field)
     : std::runtime_error(code + ": " + message), code_(std::move(code)), field_(std::move(field)) {}
 
-Frame decode_frame(const std::string& message, bool binary) {
-  if (binary) return decode_binary(message);
+Frame decode_frame(const std::string& message, bool binary, FrameDecoding decoding) {
+  if (binary) return decode_binary(message, decoding);
+  if (decoding == FrameDecoding::header) {
+    EventHeaderReader header;
+    Json::sax_parse(message, &header);
+    return header.frame;
+  }
   return decode_json(Json::parse(message));
 }
 
@@ -140,7 +195,7 @@ Json Client::read_reply(std::uint64_t id) {
   }
 }
 
-std::optional<Frame> Client::next_frame(Json* closed) {
+std::optional<Frame> Client::next_frame(Json* closed, FrameDecoding decoding) {
   for (;;) {
     std::pair<bool, std::string> message;
     if (!early_.empty()) {
@@ -149,7 +204,12 @@ std::optional<Frame> Client::next_frame(Json* closed) {
     } else {
       message = connection_->receive();
     }
-    if (message.first) return decode_binary(message.second);
+    if (message.first) return decode_binary(message.second, decoding);
+    if (decoding == FrameDecoding::header) {
+      EventHeaderReader header;
+      Json::sax_parse(message.second, &header);
+      if (header.stopped && header.event == "frame") return header.frame;
+    }
     Json event = Json::parse(message.second);
     const std::string kind = event.value("event", "");
     if (kind == "frame") return decode_json(event);
@@ -225,8 +285,8 @@ Json Client::sample_gait(Json fields) { return call("gait.sample", std::move(fie
 Json Client::sample_motion(Json fields) { return call("motion.sample", std::move(fields)); }
 std::string Client::export_bvh(Json fields) { return call("export.bvh", std::move(fields)).at("bvh").get<std::string>(); }
 
-Stream::Stream(Endpoint endpoint, Json request, int reconnect_attempts)
-    : endpoint_(std::move(endpoint)), request_(std::move(request)), reconnect_attempts_(reconnect_attempts) {
+Stream::Stream(Endpoint endpoint, Json request, int reconnect_attempts, FrameDecoding decoding)
+    : endpoint_(std::move(endpoint)), request_(std::move(request)), reconnect_attempts_(reconnect_attempts), decoding_(decoding) {
   next_frame_ = request_.value("start_frame", std::uint64_t{0});
   if (request_.contains("frames")) end_frame_ = next_frame_ + request_.at("frames").get<std::uint64_t>();
   start();
@@ -247,7 +307,7 @@ std::optional<Frame> Stream::next() {
     if (done_ || (end_frame_ && next_frame_ >= *end_frame_)) return std::nullopt;
     try {
       Json closed;
-      std::optional<Frame> frame = client_->next_frame(&closed);
+      std::optional<Frame> frame = client_->next_frame(&closed, decoding_);
       if (frame) {
         if (frame->stream != id_ || frame->seq < next_frame_) continue;  // an earlier connection's
         next_frame_ = frame->seq + 1;

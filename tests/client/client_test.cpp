@@ -153,6 +153,27 @@ TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
   }
 }
 
+TEST_CASE("header-only decoding gives each frame's stream, number and time and no poses", "[client]") {
+  Daemon daemon;
+  for (const char* encoding : {"json", "binary"}) {
+    const Json request = {{"fps", 60}, {"frames", 4}, {"start_frame", 12}, {"encoding", encoding}, {"characters", walkers(3)}};
+    Stream full(ws_of(daemon), request);
+    Stream header(ws_of(daemon), request, 50, FrameDecoding::header);
+    for (std::uint64_t seq = 12; seq < 16; ++seq) {
+      const std::optional<Frame> posed = full.next();
+      const std::optional<Frame> counted = header.next();
+      REQUIRE(posed);
+      REQUIRE(counted);
+      CHECK(counted->stream == header.started().at("stream").get<std::uint32_t>());
+      CHECK(counted->seq == seq);
+      CHECK(counted->time == posed->time);
+      CHECK(posed->characters.size() == 3);
+      CHECK(counted->characters.empty());
+    }
+    CHECK_FALSE(header.next());  // the closed event is still read: the stream has finished
+  }
+}
+
 TEST_CASE("a stream resumes across a server restart with no gap and no duplicate", "[client]") {
   const unsigned short port = free_port();
   const std::vector<std::string> on_port = {"--port", std::to_string(port), "--http-port", "0"};

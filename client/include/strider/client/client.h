@@ -85,6 +85,11 @@ struct Frame {
   std::vector<CharacterPose> characters;
 };
 
+// How much of each frame is decoded: every pose, or only its header (stream, seq, time), leaving
+// `characters` empty, for a caller that counts and times frames (a load generator) and should not
+// spend its cores on poses.
+enum class FrameDecoding { poses, header };
+
 class Connection;  // the transport
 
 class Client {
@@ -117,7 +122,7 @@ class Client {
 
   // The next frame of any of this connection's streams, waiting for it. A stream.closed event
   // comes back as nothing, its reason in `closed`.
-  std::optional<Frame> next_frame(Json* closed = nullptr);
+  std::optional<Frame> next_frame(Json* closed = nullptr, FrameDecoding decoding = FrameDecoding::poses);
 
  private:
   Json read_reply(std::uint64_t id);
@@ -134,7 +139,7 @@ class Client {
 class Stream {
  public:
   // `request` holds gait.stream's fields ("characters", "fps", "encoding", ...).
-  Stream(Endpoint endpoint, Json request, int reconnect_attempts = 50);
+  Stream(Endpoint endpoint, Json request, int reconnect_attempts = 50, FrameDecoding decoding = FrameDecoding::poses);
 
   // The next frame; nothing once the stream has finished (its `frames` sent) or was stopped.
   std::optional<Frame> next();
@@ -152,6 +157,7 @@ class Stream {
   Endpoint endpoint_;
   Json request_;
   int reconnect_attempts_;
+  FrameDecoding decoding_;
   std::optional<Client> client_;
   Json started_;
   std::uint32_t id_ = 0;
@@ -162,6 +168,6 @@ class Stream {
 };
 
 // Decodes a frame as the server sends it: a JSON frame event's text, or a binary frame's bytes.
-Frame decode_frame(const std::string& message, bool binary);
+Frame decode_frame(const std::string& message, bool binary, FrameDecoding decoding = FrameDecoding::poses);
 
 }  // namespace strider::client
