@@ -14,15 +14,14 @@ namespace strider::server {
 namespace asio = boost::asio;
 
 asio::awaitable<WorkGate::Turn> WorkGate::enter() {
-  std::shared_ptr<asio::steady_timer> wake;
+  const auto wake = std::make_shared<asio::steady_timer>(co_await asio::this_coro::executor,
+                                                         asio::steady_timer::time_point::max());
   {
     const std::lock_guard lock(mutex_);
     if (free_ > 0) {
       --free_;
       co_return Turn(this);
     }
-    wake = std::make_shared<asio::steady_timer>(co_await asio::this_coro::executor,
-                                                asio::steady_timer::time_point::max());
     waiting_.push_back(wake);
   }
   // leave() expires the timer on this coroutine's strand, so not before this coroutine waits here;
