@@ -64,8 +64,10 @@ std::string Metrics::text() const {
   out += line;
   std::snprintf(line, sizeof line,
                 "# HELP strider_slow_readers_closed_total Connections closed for staying behind their streams.\n"
-                "# TYPE strider_slow_readers_closed_total counter\nstrider_slow_readers_closed_total %llu\n",
-                static_cast<unsigned long long>(slow_readers_closed_.load()));
+                "# TYPE strider_slow_readers_closed_total counter\nstrider_slow_readers_closed_total %llu\n"
+                "# HELP strider_long_requests_waiting Requests that may work long waiting for a turn (all threads but one).\n"
+                "# TYPE strider_long_requests_waiting gauge\nstrider_long_requests_waiting %lld\n",
+                static_cast<unsigned long long>(slow_readers_closed_.load()), static_cast<long long>(long_requests_waiting_.load()));
   out += line;
   return out;
 }

@@ -25,6 +25,7 @@ class Metrics {
   void frames_dropped(std::uint64_t count) { frames_dropped_ += count; }
   void late_tick() { ++late_ticks_; }
   void slow_reader_closed() { ++slow_readers_closed_; }
+  void long_request_waiting(std::int64_t change) { long_requests_waiting_ += change; }
 
   std::string text() const;
 
@@ -44,6 +45,7 @@ class Metrics {
   std::atomic<std::uint64_t> frames_dropped_{0};
   std::atomic<std::uint64_t> late_ticks_{0};
   std::atomic<std::uint64_t> slow_readers_closed_{0};
+  std::atomic<std::int64_t> long_requests_waiting_{0};
 };
 
 }  // namespace strider::server

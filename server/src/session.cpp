@@ -174,7 +174,10 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   template <class Requests>
   awaitable<std::optional<WorkGate::Turn>> turn_for(const Requests& requests) {
     if (std::none_of(std::begin(requests), std::end(requests), may_work_long)) co_return std::nullopt;
-    co_return co_await state_->long_work->enter();
+    state_->metrics.long_request_waiting(1);
+    WorkGate::Turn turn = co_await state_->long_work->enter();
+    state_->metrics.long_request_waiting(-1);
+    co_return std::move(turn);
   }
 
   // The replies to pipelined requests, in order, one per line. A long run of requests that change

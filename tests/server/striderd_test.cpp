@@ -300,6 +300,7 @@ TEST_CASE("striderd serves liveness, readiness and metrics", "[server]") {
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_requests_total{op=\"humanoid.describe\",outcome=\"not_found\"} 1"));
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_request_duration_seconds_count 2"));
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_connections 1"));
+  CHECK_THAT(metrics, Catch::Matchers::Contains("strider_long_requests_waiting 0"));
 }
 
 TEST_CASE("many concurrent clients get their own correct answers", "[server]") {
