@@ -103,8 +103,10 @@ char* put_rotation(char* at, const glm::dquat& q) {
   int shift = 2;
   for (int i = 0; i < 4; ++i) {
     if (i == largest) continue;
-    const double unit = std::clamp(sign * c[i] / component_bound, -1.0, 1.0);
-    bits |= static_cast<std::uint64_t>(std::lround((unit + 1.0) * 0.5 * component_steps)) << shift;
+    const double unit = std::clamp(sign * c[i] * (1.0 / component_bound), -1.0, 1.0);
+    // Rounded to the nearest step by adding a half and truncating: the value is never negative,
+    // and std::lround is a library call, most of a frame's cost in a crowd.
+    bits |= static_cast<std::uint64_t>((unit + 1.0) * (0.5 * component_steps) + 0.5) << shift;
     shift += 15;
   }
   for (std::size_t byte = 0; byte < rotation_bytes; ++byte) at[byte] = static_cast<char>(bits >> (8 * byte));
@@ -142,19 +144,48 @@ std::size_t WalkStream::character_count() const { return characters_.size(); }
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
   const double time = time_of(frame);
   for (std::size_t c = 0; c < characters_.size(); ++c) {
-    Character& character = characters_[c];
-    if (sample_source_[c] == c) character.walk.sample(time, character.sampled);
-    const motion::Pose& sampled = characters_[sample_source_[c]].sampled;
-    character.pose.root_translation = sampled.root_translation;
-    std::copy(sampled.local_rotations.begin(), sampled.local_rotations.end(), character.pose.local_rotations.begin());
-    motion::place_on_ground(character.walk.skeleton(), character.placement, character.pose);
-    if (positions_) motion::forward_kinematics(character.walk.skeleton(), character.pose, character.world);
+    if (sample_source_[c] != c) continue;
+    characters_[c].walk.sample(time, characters_[c].sampled);
+    encode_rotations(characters_[c]);
   }
+  for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
   if (encoding_ == FrameEncoding::json) {
     write_json(id, frame, out);
   } else {
     write_binary(id, frame, out);
   }
+}
+
+// A character's pose from its walk's sample: only the root moves, unless positions need it all.
+void WalkStream::place(Character& character, const Character& source) {
+  const motion::Pose& sampled = source.sampled;
+  character.pose.root_translation = sampled.root_translation;
+  if (positions_) {
+    std::copy(sampled.local_rotations.begin(), sampled.local_rotations.end(), character.pose.local_rotations.begin());
+  } else {
+    character.pose.local_rotations[0] = sampled.local_rotations[0];
+  }
+  motion::place_on_ground(character.walk.skeleton(), character.placement, character.pose);
+  if (positions_) motion::forward_kinematics(character.walk.skeleton(), character.pose, character.world);
+}
+
+// The rotations after the root's, as a frame carries them, into the walk's first character.
+void WalkStream::encode_rotations(Character& source) const {
+  const auto& rotations = source.sampled.local_rotations;
+  std::string& encoded = source.encoded_rotations;
+  if (encoding_ == FrameEncoding::json) {
+    encoded.clear();
+    const std::size_t bound = (rotations.size() - 1) * (8 + 4 * json_number_bound);
+    if (encoded.capacity() < bound) encoded.reserve(bound);  // once: no frame allocates after the first
+    for (std::size_t j = 1; j < rotations.size(); ++j) {
+      encoded.push_back(',');
+      append_rotation(encoded, rotations[j]);
+    }
+    return;
+  }
+  encoded.resize(rotation_bytes * (rotations.size() - 1));
+  char* at = encoded.data();
+  for (std::size_t j = 1; j < rotations.size(); ++j) at = put_rotation(at, rotations[j]);
 }
 
 void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& out) {
@@ -174,10 +205,8 @@ void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& 
     out.append(R"({"root":)");
     append_vector(out, character.pose.root_translation);
     out.append(R"(,"rotations":[)");
-    for (std::size_t j = 0; j < character.pose.local_rotations.size(); ++j) {
-      if (j > 0) out.push_back(',');
-      append_rotation(out, character.pose.local_rotations[j]);
-    }
+    append_rotation(out, character.pose.local_rotations[0]);
+    out.append(characters_[sample_source_[c]].encoded_rotations);
     out.push_back(']');
     if (positions_) {
       out.append(R"(,"positions":[)");
@@ -202,10 +231,13 @@ void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string
   at = put(at, static_cast<std::uint32_t>(characters_.size()));
   at = put(at, frame);
   at = put(at, time_of(frame));
-  for (const Character& character : characters_) {
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    const Character& character = characters_[c];
+    const std::string& rotations = characters_[sample_source_[c]].encoded_rotations;
     at = put(at, static_cast<std::uint16_t>(character.pose.local_rotations.size()));
     at = put_vector(at, character.pose.root_translation);
-    for (const glm::dquat& rotation : character.pose.local_rotations) at = put_rotation(at, rotation);
+    at = put_rotation(at, character.pose.local_rotations[0]);
+    at = std::copy(rotations.begin(), rotations.end(), at);
     if (positions_) {
       for (const glm::dvec3& position : character.world.positions) at = put_vector(at, position);
     }

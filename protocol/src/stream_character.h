@@ -29,6 +29,9 @@ struct WalkStream::Character {
   WalkSpec spec;         // the walk is built from it, gait changes and all
   motion::Walk walk;
   motion::Pose sampled;  // the walk's pose, before it is placed
+  // Of the first character of a walk: the frame's rotations of every joint but the root, encoded
+  // once for every character of the walk (placing a walk turns its root only).
+  std::string encoded_rotations;
   motion::Pose pose;     // placed
   motion::WorldPose world;
 };

@@ -50,6 +50,8 @@ class WalkStream {
   void characters_changed();
 
  private:
+  void place(Character& character, const Character& source);
+  void encode_rotations(Character& source) const;
   void write_json(std::uint32_t id, std::uint64_t frame, std::string& out);
   void write_binary(std::uint32_t id, std::uint64_t frame, std::string& out);
 
