@@ -78,8 +78,11 @@ glm::dvec3 site_position(const Skeleton& skeleton, const WorldPose& world, int s
   return world.positions[s.joint] + world.orientations[s.joint] * s.offset_local;
 }
 
+GroundPlacement::GroundPlacement(const glm::dvec3& shift, double heading)
+    : offset(shift), turn(glm::angleAxis(heading, glm::dvec3(0.0, 1.0, 0.0))) {}
+
 void place_on_ground(const Skeleton& skeleton, const GroundPlacement& placement, Pose& pose) {
-  const glm::dquat turn = glm::angleAxis(placement.heading, glm::dvec3(0.0, 1.0, 0.0));
+  const glm::dquat& turn = placement.turn;
   const glm::dvec3 rest_root = skeleton.rest_offsets()[0];
   pose.root_translation = turn * (rest_root + pose.root_translation) + placement.offset - rest_root;
   pose.local_rotations[0] = turn * pose.local_rotations[0];

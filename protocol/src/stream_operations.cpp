@@ -42,20 +42,21 @@ FrameEncoding encoding_of(const Object& fields) {
 }
 
 motion::GroundPlacement placement_of(const Object& fields) {
-  motion::GroundPlacement placement;
+  glm::dvec3 offset(0.0);
   if (const auto start = fields.optional("start")) {
     double xz[2] = {};
     start->numbers(xz);
     if (!(std::abs(xz[0]) <= max_coordinate && std::abs(xz[1]) <= max_coordinate)) {
       start->reject("expected coordinates within +-1e9");
     }
-    placement.offset = {xz[0], 0.0, xz[1]};
+    offset = {xz[0], 0.0, xz[1]};
   }
-  if (const auto heading = fields.optional("heading")) {
-    placement.heading = heading->number();
-    if (!(std::abs(placement.heading) <= 1e6)) heading->reject("expected radians within +-1e6");
+  double heading = 0.0;
+  if (const auto given = fields.optional("heading")) {
+    heading = given->number();
+    if (!(std::abs(heading) <= 1e6)) given->reject("expected radians within +-1e6");
   }
-  return placement;
+  return {offset, heading};
 }
 
 // What makes a character's walk: its humanoid and walk fields, not where it is put.

@@ -32,11 +32,15 @@ struct WorldPose {
 
 // A rigid move over the ground: a turn of `heading` radians about +Y, then a shift by `offset`.
 struct GroundPlacement {
-  glm::dvec3 offset{0.0};  // model units, y = 0 keeps the feet on the ground
-  double heading = 0.0;    // radians, counter-clockwise seen from above: +Z turns toward +X
+  GroundPlacement() = default;
+  // `heading` in radians, counter-clockwise seen from above: +Z turns toward +X.
+  GroundPlacement(const glm::dvec3& shift, double heading);
+
+  glm::dvec3 offset{0.0};               // model units, y = 0 keeps the feet on the ground
+  glm::dquat turn{1.0, 0.0, 0.0, 0.0};  // the heading's turn about +Y, made once
 };
 
-// Moves the whole pose: every joint's world position p becomes turn(heading) p + offset.
+// Moves the whole pose: every joint's world position p becomes turn p + offset.
 void place_on_ground(const Skeleton& skeleton, const GroundPlacement& placement, Pose& pose);
 
 // Why `pose` is not a valid pose of `skeleton` (count, non-finite values, non-unit rotations beyond
