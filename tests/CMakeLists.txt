@@ -69,10 +69,14 @@ add_dependencies(striderd_tests striderd)
 set(STRIDER_TRAFFIC_LOG "${CMAKE_CURRENT_BINARY_DIR}/striderd_traffic.jsonl")
 add_test(NAME striderd_traffic_log_cleared COMMAND ${CMAKE_COMMAND} -E rm -f "${STRIDER_TRAFFIC_LOG}")
 set_tests_properties(striderd_traffic_log_cleared PROPERTIES FIXTURES_SETUP striderd_traffic_cleared)
-catch_discover_tests(striderd_tests PROPERTIES
+catch_discover_tests(striderd_tests TEST_SPEC "~[alone]" PROPERTIES
   ENVIRONMENT "STRIDER_TRAFFIC_LOG=${STRIDER_TRAFFIC_LOG}"
   FIXTURES_REQUIRED striderd_traffic_cleared
   FIXTURES_SETUP striderd_traffic)
+# Tests tagged [alone] load every core for seconds, which would starve the others' streams: run by
+# themselves.
+add_test(NAME striderd_tests_that_load_every_core COMMAND striderd_tests "[alone]")
+set_tests_properties(striderd_tests_that_load_every_core PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME striderd_traffic_matches_schemas
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_traffic.py "${STRIDER_TRAFFIC_LOG}")
 set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIRED striderd_traffic)
@@ -118,4 +122,6 @@ add_custom_target(viewer_test_browser_driver ALL DEPENDS ${playwright_stamp})
 add_test(NAME web_viewer_walks_in_chromium
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.cjs $<TARGET_FILE:striderd> ${PROJECT_BINARY_DIR}/web
           ${PROJECT_BINARY_DIR}/test-artifacts/viewer.png)
-set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/web/node_modules")
+# Software WebGL takes a core or more for seconds: run alone, so the others' streams keep their ticks.
+set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/web/node_modules"
+                                                             RUN_SERIAL TRUE)
