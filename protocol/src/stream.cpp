@@ -123,10 +123,8 @@ WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, F
 void WalkStream::characters_changed() {
   std::unordered_map<std::string_view, std::size_t> first_of_walk;
   sample_source_.resize(characters_.size());
-  walk_starts_.clear();
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     sample_source_[c] = first_of_walk.emplace(characters_[c].walk_key, c).first->second;
-    if (sample_source_[c] == c) walk_starts_.push_back(c);
   }
   json_bound_ = 128;
   binary_size_ = binary_header_bytes;
@@ -144,21 +142,12 @@ WalkStream& WalkStream::operator=(WalkStream&&) noexcept = default;
 std::size_t WalkStream::character_count() const { return characters_.size(); }
 
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
-  sample_walks(frame, 0, 1);
-  write_sampled(id, frame, out);
-}
-
-void WalkStream::sample_walks(std::uint64_t frame, std::size_t part, std::size_t parts) {
   const double time = time_of(frame);
-  const std::size_t walks = walk_starts_.size();
-  for (std::size_t w = walks * part / parts; w < walks * (part + 1) / parts; ++w) {
-    Character& first = characters_[walk_starts_[w]];
-    first.walk.sample(time, first.sampled);
-    encode_rotations(first);
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    if (sample_source_[c] != c) continue;
+    characters_[c].walk.sample(time, characters_[c].sampled);
+    encode_rotations(characters_[c]);
   }
-}
-
-void WalkStream::write_sampled(std::uint32_t id, std::uint64_t frame, std::string& out) {
   for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
   if (encoding_ == FrameEncoding::json) {
     write_json(id, frame, out);

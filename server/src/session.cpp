@@ -1,7 +1,6 @@
 #include "session.h"
 
 #include <algorithm>
-#include <atomic>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -36,7 +35,6 @@ auto with_error(error_code& ec) { return asio::redirect_error(asio::use_awaitabl
 Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
 
 constexpr auto late_tick = std::chrono::milliseconds(5);
-constexpr std::size_t walks_worth_splitting = 64;  // a stream's walks sampled on two threads from this many
 constexpr auto slow_reader_grace = std::chrono::seconds(1);  // to send a slow reader its closed events
 
 enum class Payload { text, binary };
@@ -70,10 +68,6 @@ struct StreamState {
   std::uint64_t sent = 0;
   std::uint64_t dropped = 0;
   asio::steady_timer ticker;
-  // A tick that samples its walks on two threads (see Session::sample_on_two_threads): the round
-  // it is in, and the round's other half, as 3 * round + {0 waiting, 1 taken, 2 done}.
-  std::uint64_t split_rounds = 0;
-  std::atomic<std::uint64_t> other_half{0};
 };
 
 // A reply or event (text), or the frame waiting in a stream.
@@ -372,34 +366,6 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     }
   }
 
-  // Samples a crowd of walks in two halves: the back half is offered to the pool and the front
-  // half sampled here; then the back half is sampled here too unless another thread has taken it,
-  // in which case this waits for that thread, which is running it. Nothing waits for a thread that
-  // may be busy elsewhere, and the strand is held throughout, so no request changes the stream
-  // meanwhile.
-  void sample_on_two_threads(StreamState& stream) {
-    const std::uint64_t round = ++stream.split_rounds;
-    const std::uint64_t waiting = 3 * round;
-    const std::uint64_t frame = stream.next_frame;
-    stream.other_half.store(waiting, std::memory_order_release);
-    asio::post(state_->io, [shared = streams_.at(stream.id), waiting, frame] {
-      std::uint64_t expected = waiting;
-      if (!shared->other_half.compare_exchange_strong(expected, waiting + 1, std::memory_order_acq_rel)) return;
-      shared->stream->sample_walks(frame, 1, 2);
-      shared->other_half.store(waiting + 2, std::memory_order_release);
-      shared->other_half.notify_one();
-    });
-    stream.stream->sample_walks(frame, 0, 2);
-    std::uint64_t expected = waiting;
-    if (stream.other_half.compare_exchange_strong(expected, waiting + 1, std::memory_order_acq_rel)) {
-      stream.stream->sample_walks(frame, 1, 2);
-      return;
-    }
-    for (std::uint64_t now = expected; now != waiting + 2; now = stream.other_half.load(std::memory_order_acquire)) {
-      stream.other_half.wait(now, std::memory_order_acquire);
-    }
-  }
-
   // A connection with streams whose output has not been idle for slow_reader_seconds is closed.
   bool close_if_behind(Clock::time_point now) {
     if (streams_.empty() || !behind_since_ || now - *behind_since_ <= seconds(state_->limits().slow_reader_seconds)) {
@@ -413,12 +379,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
 
   void push_frame(StreamState& stream) {
     const auto stale = static_cast<std::int64_t>(stream.queued ? stream.pending.size() : 0);
-    if (stream.stream->walk_count() >= walks_worth_splitting && state_->threads > 1) {
-      sample_on_two_threads(stream);
-      stream.stream->write_sampled(stream.id, stream.next_frame, stream.pending);
-    } else {
-      stream.stream->write_frame(stream.id, stream.next_frame, stream.pending);
-    }
+    stream.stream->write_frame(stream.id, stream.next_frame, stream.pending);
     queued(static_cast<std::int64_t>(stream.pending.size()) - stale);
     if (stream.queued) {
       ++stream.dropped;  // the stale frame is replaced where it waits

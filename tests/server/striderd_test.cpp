@@ -577,35 +577,6 @@ TEST_CASE("resuming a stream from frame N gives the frames of the unbroken strea
   CHECK(compared >= 10);
 }
 
-TEST_CASE("a crowd of walks sampled on two threads gives the frames one thread gives", "[server][stream]") {
-  json crowd = json::array();
-  for (int i = 0; i < 100; ++i) {
-    crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.03 * i}}}, {"heading", 0.01 * i}});
-  }
-  json request = stream_request(30, crowd);
-  request["frames"] = 10;
-  const auto frames_on = [&](const char* threads) {
-    Daemon daemon({"--threads", threads});
-    TcpClient tcp(daemon.tcp_port());
-    REQUIRE(tcp.call(request)["ok"] == true);
-    std::map<std::uint64_t, json> frames;
-    for (json message = tcp.read(); message["event"] == "frame"; message = tcp.read()) {
-      frames[message["seq"].get<std::uint64_t>()] = message["characters"];
-    }
-    return frames;
-  };
-  const auto split = frames_on("2");
-  const auto serial = frames_on("1");
-  REQUIRE(split.count(0) == 1);
-  int compared = 0;
-  for (const auto& [seq, characters] : split) {
-    if (!serial.count(seq)) continue;
-    CHECK(characters == serial.at(seq));
-    ++compared;
-  }
-  CHECK(compared >= 5);
-}
-
 TEST_CASE("a slow reader loses stale frames and is closed, in bounded memory, while another's stream goes on", "[server][stream]") {
   Daemon daemon({"--slow-reader-seconds", "1"});
   TcpClient slow(daemon.tcp_port());

@@ -44,13 +44,6 @@ class WalkStream {
   // object without a newline, or a binary frame. Allocates nothing once `out` has held a frame.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
 
-  // write_frame in two steps, for a caller that spreads a crowd of walks over threads: sample
-  // frame `frame` for part `part` of `parts` equal shares of the stream's walks (the shares may be
-  // sampled at the same time on different threads), then, once every share is sampled, write it.
-  void sample_walks(std::uint64_t frame, std::size_t part, std::size_t parts);
-  void write_sampled(std::uint32_t id, std::uint64_t frame, std::string& out);
-  std::size_t walk_count() const { return walk_starts_.size(); }
-
   std::vector<Character>& characters() { return characters_; }
   // After characters' walks change: which characters share a walk, and so its samples; and the
   // frames' sizes.
@@ -64,7 +57,6 @@ class WalkStream {
 
   std::vector<Character> characters_;
   std::vector<std::size_t> sample_source_;  // per character, the first character of its walk
-  std::vector<std::size_t> walk_starts_;    // the first character of each walk, in order
   std::size_t json_bound_ = 0;   // bytes a JSON frame may take at most
   std::size_t binary_size_ = 0;  // bytes of a binary frame
   StreamTiming timing_;
