@@ -331,7 +331,7 @@ int main() {
   std::printf("one grouped stream at 60 fps over TCP, %d frames a trial (sustained: every frame in order, p99 lateness <= %.0f ms "
               "after the first %d)\n", trial_frames, late_limit_ms, warm_up_frames);
   const StreamTrial json = most_sustained(daemon.tcp_port, false, Walks::shared, {1000, 2000, 4000, 6000, 8000, 10000});
-  const StreamTrial binary = most_sustained(daemon.tcp_port, true, Walks::shared, {2500, 5000, 7500, 10000, 12500, 15000, 20000});
+  const StreamTrial binary = most_sustained(daemon.tcp_port, true, Walks::shared, {2500, 5000, 7500, 10000, 15000, 20000, 25000, 30000, 40000});
   const StreamTrial distinct = most_sustained(daemon.tcp_port, true, Walks::distinct, {1500, 3000, 4500, 6000});
   const double inprocess = inprocess_frames_per_second();
   const double served = distinct.characters * stream_fps;
