@@ -399,12 +399,7 @@ std::optional<std::string> Walk::fit_swing(int side) {
     times[i] = first_strike + gait_.stance_time + gait_.swing_time * i / intervals;
     hips[i] = hip_position(side, times[i]);
   }
-  glm::dvec3 lift_off;
-  glm::dquat lift_off_foot;
-  planted_foot(side, first_strike, toe_off_rise_, lift_off, lift_off_foot);
-  glm::dvec3 landing;
-  glm::dquat landing_foot;
-  planted_foot(side, first_strike + gait_.cycle_time, 0.0, landing, landing_foot);
+  const SwingPlants plants = swing_plants(side, first_strike);
   const auto peak_flexion = [&](double lift) {
     if (build_swing(side, lift)) return 0.0;
     double peak = 0.0;
@@ -413,8 +408,8 @@ std::optional<std::string> Walk::fit_swing(int side) {
       glm::dquat foot;
       const FootPhase phase = foot_phase(side, times[i]);
       if (phase.cycle == 0 && phase.since_strike > gait_.stance_time) {
-        swing_foot(swing_[side], phase.since_strike - gait_.stance_time, lift_off, lift_off_foot, landing, landing_foot,
-                   ankle, foot);
+        swing_foot(swing_[side], phase.since_strike - gait_.stance_time, plants.from, plants.from_foot, plants.to,
+                   plants.to_foot, ankle, foot);
       } else {
         place_foot(side, times[i], ankle, foot);  // the ends, where rounding puts them in a stance
       }
@@ -536,13 +531,16 @@ void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orie
     planted_foot(side, strike, heel_rise(since_strike), ankle, orientation);
     return;
   }
-  glm::dvec3 from;
-  glm::dquat from_foot;
-  planted_foot(side, strike, toe_off_rise_, from, from_foot);
-  glm::dvec3 to;
-  glm::dquat to_foot;
-  planted_foot(side, strike + gait_.cycle_time, 0.0, to, to_foot);
-  swing_foot(swing_[side], since_strike - gait_.stance_time, from, from_foot, to, to_foot, ankle, orientation);
+  const SwingPlants plants = swing_plants(side, strike);
+  swing_foot(swing_[side], since_strike - gait_.stance_time, plants.from, plants.from_foot, plants.to, plants.to_foot,
+             ankle, orientation);
+}
+
+Walk::SwingPlants Walk::swing_plants(int side, double strike) const {
+  SwingPlants plants;
+  planted_foot(side, strike, toe_off_rise_, plants.from, plants.from_foot);
+  planted_foot(side, strike + gait_.cycle_time, 0.0, plants.to, plants.to_foot);
+  return plants;
 }
 
 void Walk::swing_foot(const Swing& swing, double since_lift, const glm::dvec3& from, const glm::dquat& from_foot,

@@ -141,6 +141,15 @@ class Walk {
     double since_strike;  // how long ago it was, ≥ 0
   };
   FootPhase foot_phase(int side, double time) const;
+  // The plants a swing goes between: lifting off (heel risen) from the strike at `strike`, landing
+  // flat a cycle later.
+  struct SwingPlants {
+    glm::dvec3 from;
+    glm::dquat from_foot;
+    glm::dvec3 to;
+    glm::dquat to_foot;
+  };
+  SwingPlants swing_plants(int side, double strike) const;
   void place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const;
 
   SharedSkeleton skeleton_;
