@@ -3,12 +3,17 @@
 file(READ "${PROJECT_SOURCE_DIR}/models/little.xml" LITTLE_HUMANOID_XML)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models/little.xml")
 configure_file(src/little_humanoid_xml.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/little_humanoid_xml.h" @ONLY)
+file(READ "${PROJECT_SOURCE_DIR}/models/normal_gait.mot" NORMAL_GAIT_MOT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models/normal_gait.mot")
+configure_file(src/normal_gait_mot.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/normal_gait_mot.h" @ONLY)
 
 add_library(strider_motion
   src/bvh.cpp
   src/circle_constraints.cpp
   src/curve.cpp
   src/default_humanoid.cpp
+  src/foot.cpp
+  src/gait_analysis.cpp
   src/gait_parameters.cpp
   src/humanoid_xml.cpp
   src/jacobian_ik.cpp

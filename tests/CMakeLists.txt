@@ -8,6 +8,7 @@ add_executable(motion_tests
   motion/bvh_test.cpp
   motion/curve_test.cpp
   motion/forward_kinematics_test.cpp
+  motion/gait_analysis_test.cpp
   motion/gait_parameters_test.cpp
   motion/humanoid_xml_test.cpp
   motion/jacobian_ik_test.cpp

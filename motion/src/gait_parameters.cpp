@@ -45,6 +45,23 @@ std::optional<GaitError> check_angle(std::string_view name, double amplitude, do
                                                    .append("] degrees"));
 }
 
+// A length given as model units whose range is [0, max_fraction of the body height].
+std::optional<GaitError> check_length(std::string_view name, const std::optional<double>& value, double max_fraction,
+                                      double body_height) {
+  if (!value) return std::nullopt;
+  const double max = max_fraction * body_height;
+  if (std::isfinite(*value) && *value >= 0.0 && *value <= max) return std::nullopt;
+  return error(GaitErrorKind::bad_determinant, std::string(name)
+                                                   .append(" ")
+                                                   .append(number(*value))
+                                                   .append(" is outside [0, ")
+                                                   .append(number(max))
+                                                   .append("], ")
+                                                   .append(number(max_fraction))
+                                                   .append(" of body height ")
+                                                   .append(number(body_height)));
+}
+
 std::optional<GaitError> check_inputs(const GaitParameters& p, double body_height) {
   if (auto e = check_positive("body height", body_height, "")) return e;
   if (auto e = check_positive("velocity", p.velocity, "")) return e;
@@ -55,20 +72,10 @@ std::optional<GaitError> check_inputs(const GaitParameters& p, double body_heigh
   if (auto e = check_angle("pelvic_tilt", p.pelvic_tilt, max_pelvic_tilt)) return e;
   if (auto e = check_angle("stance_knee_flexion", p.stance_knee_flexion, max_stance_knee_flexion)) return e;
   if (auto e = check_angle("arm_swing", p.arm_swing, max_arm_swing)) return e;
-  if (p.lateral_displacement) {
-    const double value = *p.lateral_displacement;
-    const double max = max_lateral_displacement_fraction * body_height;
-    if (!std::isfinite(value) || value < 0.0 || value > max) {
-      return error(GaitErrorKind::bad_determinant, std::string("lateral_displacement ")
-                                                       .append(number(value))
-                                                       .append(" is outside [0, ")
-                                                       .append(number(max))
-                                                       .append("], ")
-                                                       .append(number(max_lateral_displacement_fraction))
-                                                       .append(" of body height ")
-                                                       .append(number(body_height)));
-    }
+  if (auto e = check_length("lateral_displacement", p.lateral_displacement, max_lateral_displacement_fraction, body_height)) {
+    return e;
   }
+  if (auto e = check_length("step_width", p.step_width, max_step_width_fraction, body_height)) return e;
   return std::nullopt;
 }
 
@@ -181,6 +188,7 @@ Result<ResolvedGait, GaitError> resolve_gait(const GaitParameters& parameters, d
   gait.pelvic_tilt = parameters.pelvic_tilt;
   gait.lateral_displacement =
       parameters.lateral_displacement.value_or(default_lateral_displacement_fraction * body_height);
+  gait.step_width = parameters.step_width.value_or(default_step_width_fraction * body_height);
   gait.stance_knee_flexion = parameters.stance_knee_flexion;
   gait.arm_swing = parameters.arm_swing;
   return gait;

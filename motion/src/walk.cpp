@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace strider::motion {
@@ -11,14 +12,58 @@ namespace {
 constexpr double pi = std::numbers::pi;
 constexpr int left = 0;
 constexpr int right = 1;
-constexpr double degree = pi / 180.0;
-constexpr double swing_knee_peak = 60.0 * degree;  // normal gait: 55-65 degrees early in swing
-constexpr double toe_off_pitch = 35.0 * degree;    // the foot's rise about its toe when it leaves the ground
-constexpr double heel_off_fraction = 0.9;          // of a step after heel strike: as the other foot passes
-constexpr int pelvis_keys_per_cycle = 96;
-constexpr double reach_margin = 0.998;
-constexpr double pelvis_softness = 0.004;  // of body height: how gently the pelvis passes between its limits  // of a leg's longest reach, kept in hand against interpolation
 const glm::dvec3 up(0.0, 1.0, 0.0);
+const glm::dvec3 lateral_axis(1.0, 0.0, 0.0);
+
+// The gait's shape. Timings are fractions of the stance or the swing, so that they scale with the
+// cadence; the values were chosen against OpenSim's normal gait (models/normal_gait.mot) on the
+// Little and on a straight-legged humanoid, by the figures of gait_analysis.h.
+//
+// The rockers: the heel rocker lays the foot flat at 16% of the stance (normal: 8-12% of the
+// cycle), the heel rises from 53% of it (30-35%), toe-off ends it (60-62%).
+constexpr double foot_flat_in_stance = 0.16;
+constexpr double heel_off_in_stance = 0.528;
+// Where the heel strikes: ahead of the hip midpoint by this fraction of a step.
+constexpr double heel_strike_lead = 0.422;
+// The foot at the strike: toes up by this much, turning towards flat at this multiple of the heel
+// rocker's mean rate (it slaps down, then slows to lie flat).
+constexpr double strike_pitch = degrees(19.0);
+constexpr double strike_pitch_rate_fraction = 2.5;
+// The stance knee, from rest: a few degrees at the strike, flexing at this rate per cycle into its
+// loading-response peak (stance_knee_flexion) at 22% of the stance, nearly straight by 65% of it
+// (terminal stance), a little flexed at the other foot's strike. The normal gait's: 4 degrees at
+// the strike, 17 at 12% of the cycle, 2-3 at 40%, 8 at 50%, 40 at toe-off, 58 at 72% in swing.
+constexpr double strike_knee = degrees(3.4);
+constexpr double strike_knee_rate = degrees(280.0);
+constexpr double loading_peak_in_stance = 0.22;
+constexpr double terminal_stance_in_stance = 0.65;
+constexpr double terminal_knee = degrees(3.0);
+constexpr double other_strike_knee = degrees(5.2);
+constexpr double other_strike_knee_rate = degrees(56.0);
+// Pre-swing flexes the knee towards toe_off_knee, short by toe_off_knee_margin of the most the leg
+// can with its ball on the ground; the foot rolls over its ball no faster than
+// fastest_pre_swing_roll per cycle (700 degrees/s at 110 steps/min), leaving at its mean rate.
+constexpr double toe_off_knee = degrees(38.0);
+constexpr double toe_off_knee_margin = degrees(2.0);
+constexpr double fastest_pre_swing_roll = degrees(760.0);
+constexpr double toe_off_pitch_rate_fraction = 1.0;
+constexpr double least_heel_rise = degrees(3.0);  // at the other foot's strike
+// A knee keeps at least this flexion from straight, so that a leg always has the plane it bends in.
+constexpr double least_knee_flexion = degrees(1.5);
+// The swing: its lift is fitted so that the knee peaks at swing_knee_peak; its ankle path rises to
+// that lift by lift_at of the span and is fastest at fastest_at of its time; the ankle is back to
+// neutral at neutral_ankle_at of it and dorsiflexed by swing_dorsiflexion at 60%.
+constexpr double swing_knee_peak = degrees(58.0);
+constexpr double lift_at = 0.13;
+constexpr double fastest_at = 0.385;
+constexpr double neutral_ankle_at = 0.394;
+constexpr double swing_dorsiflexion = degrees(2.0);
+constexpr double flat_ends = 0.3;  // of a swing from or to standing, over which the foot stays flat
+// The pelvis's vertical travel stays below this fraction of body height: at high speeds the stance
+// knee flexes more through mid-stance (Saunders' stance-leg flexion). The ceiling is a smooth
+// minimum over pelvis_softness of the body height.
+constexpr double max_pelvis_travel = 0.05;
+constexpr double pelvis_softness = 0.003;
 
 glm::dquat about_x(double angle) { return glm::angleAxis(angle, glm::dvec3(1.0, 0.0, 0.0)); }
 glm::dquat about_y(double angle) { return glm::angleAxis(angle, glm::dvec3(0.0, 1.0, 0.0)); }
@@ -30,7 +75,7 @@ double smoothstep(double x) {
 }
 
 // The distance from hip to ankle when the knee is flexed by `flexion` (the angle between thigh and
-// shank), for a hinge perpendicular to both.
+// shank).
 double leg_reach(double thigh, double shank, double flexion) {
   return std::sqrt(thigh * thigh + shank * shank + 2.0 * thigh * shank * std::cos(flexion));
 }
@@ -44,6 +89,33 @@ double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
   return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
 }
 
+FootContact contact_of(double pitch) {
+  constexpr double flat = 1e-9;  // radians
+  return {pitch <= flat, pitch >= -flat};
+}
+
+// A smooth curve of one value through keys with given rates.
+Result<TimedCurve<1>, std::string> keyed(std::span<const double> times, std::span<const double> values,
+                                        std::span<const double> rates) {
+  std::vector<CurvePoint<1>> points;
+  std::vector<CurvePoint<1>> derivatives;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    points.emplace_back(values[i]);
+    derivatives.emplace_back(rates[i]);
+  }
+  return TimedCurve<1>::hermite(times, points, derivatives);
+}
+
+// The rate of f at x from the left and from the right, second order.
+template <class F>
+auto rate_before(F f, double x, double h) {
+  return (3.0 * f(x) - 4.0 * f(x - h) + f(x - 2.0 * h)) / (2.0 * h);
+}
+template <class F>
+auto rate_after(F f, double x, double h) {
+  return (-3.0 * f(x) + 4.0 * f(x + h) - f(x + 2.0 * h)) / (2.0 * h);
+}
+
 }  // namespace
 
 Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGait& gait,
@@ -54,7 +126,9 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
   if (!first) return first.error();
   Walk walk = std::move(first).value();
   walk.ends_.from_standing = ends.from_standing;
-  if (ends.from_standing) walk.plan_start();
+  if (ends.from_standing) {
+    if (auto error = walk.plan_start()) return *error;
+  }
   Walk* current = &walk;
   for (const GaitChange& change : changes) {
     const double after = current->changes_from();
@@ -78,117 +152,205 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
 Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
                                              const std::optional<Curve<2>>& ground_path) {
   if (!skeleton) return std::string("no skeleton");
-  const Skeleton& s = *skeleton;
   Walk walk;
-  walk.skeleton_ = skeleton;
+  walk.skeleton_ = std::move(skeleton);
   walk.gait_ = gait;
   walk.ground_path_ = ground_path;
-  const auto root = s.find_joint("HumanoidRoot");
-  if (!root || *root != 0) return std::string("the walk needs HumanoidRoot as the skeleton's root joint");
-  walk.root_ = *root;
-  for (int side : {left, right}) {
-    auto leg = LimbChain::build(skeleton, side == left ? Limb::left_leg : Limb::right_leg);
-    if (!leg) return "the walk needs legs: " + leg.error();
-    walk.legs_[side] = std::move(leg).value();
-  }
-
-  // Rest geometry: the hips about their midpoint, the feet, and the knees' rest flexion.
-  const auto hip_centre = [&](int side) { return s.rest_centres()[walk.legs_[side]->root_joint()]; };
-  const glm::dvec3 hip_middle = 0.5 * (hip_centre(left) + hip_centre(right));
-  walk.hips_to_root_ = s.rest_centres()[walk.root_] - hip_middle;
-  double rest_flexion = 0.0;
-  for (int side : {left, right}) {
-    const LimbChain& leg = *walk.legs_[side];
-    walk.hip_offset_[side] = hip_centre(side) - hip_middle;
-    const glm::dvec3 ankle = s.rest_centres()[leg.end_joint()];
-    walk.foot_side_[side] = ankle.x;
-    walk.ankle_height_[side] = ankle.y;
-    walk.thigh_[side] = glm::length(s.rest_offsets()[leg.middle_joint()]);
-    walk.shank_[side] = glm::length(s.rest_offsets()[leg.end_joint()]);
-    rest_flexion = std::max(rest_flexion, angle_between(s.rest_offsets()[leg.middle_joint()], s.rest_offsets()[leg.end_joint()]));
-    for (std::size_t j = 0; j < s.joint_count(); ++j) {
-      if (s.parents()[j] == leg.end_joint()) walk.toe_[side] = static_cast<int>(j);
-    }
-  }
-  // A stance knee bent enough that the leg keeps a margin of reach, more at loading response.
-  double reaching = rest_flexion;
-  for (int side : {left, right}) {
-    const double margin = reach_margin * walk.legs_[side]->max_reach();
-    reaching = std::max(reaching, flexion_at_reach(walk.thigh_[side], walk.shank_[side], margin));
-  }
-  walk.reaching_knee_flexion_ = reaching;
-  const double heel_strike = std::max(reaching, rest_flexion + 3.0 * degree);
-  walk.stance_knee_ = {heel_strike, std::max(heel_strike + 3.0 * degree, gait.stance_knee_flexion),
-                       heel_strike + 2.0 * degree};
-  walk.plant_lead_ = 0.5 * (gait.step_length + gait.velocity * gait.double_support_time);
-  walk.heel_off_ = heel_off_fraction * gait.step_time;
-  walk.toe_off_rise_ = walk.toe_[left] >= 0 && walk.toe_[right] >= 0 ? toe_off_pitch : 0.0;
-
-  walk.spine_[0] = s.find_joint("vl5").value_or(-1);
-  walk.spine_[1] = s.find_joint("vt6").value_or(-1);
-  for (int side : {left, right}) {
-    auto arm = LimbChain::build(skeleton, side == left ? Limb::left_arm : Limb::right_arm);
-    if (!arm) continue;
-    walk.shoulder_[side] = arm.value().root_joint();
-    walk.elbow_[side] = arm.value().middle_joint();
-    const glm::dvec3 upper_arm = glm::normalize(s.rest_offsets()[walk.elbow_[side]]);
-    const glm::dvec3 axis = glm::cross(upper_arm, -up);
-    walk.arm_hang_[side] = glm::length(axis) > 1e-9 ? glm::angleAxis(angle_between(upper_arm, -up), glm::normalize(axis))
-                                                    : glm::dquat(1.0, 0.0, 0.0, 0.0);
-    // A relaxed bend about the humanoid's lateral axis, as that axis lies once the arm hangs.
-    walk.elbow_bend_[side] = glm::angleAxis(-0.3, glm::conjugate(walk.arm_hang_[side]) * glm::dvec3(1.0, 0.0, 0.0));
-  }
-
-  for (int side : {left, right}) {
-    glm::dvec3 toe_off_ankle;
-    glm::dquat toe_off_foot;
-    walk.planted_foot(side, 0.0, walk.toe_off_rise_, toe_off_ankle, toe_off_foot);
-    const Ground plant = walk.ground_at(walk.plant_lead_);  // of the strike at time 0
-    walk.swing_[side].span = 2.0 * gait.step_length - glm::dot(toe_off_ankle - plant.point, plant.forward);
-    walk.swing_start_rise_[side] = toe_off_ankle.y - walk.ankle_height_[side];
-  }
-
-  // The pelvis height and the swing depend on each other: a lower pelvis lets the swinging leg reach
-  // its path, a higher swing bends the knee more. A few rounds settle both.
-  if (auto error = walk.fit_pelvis_height(false)) return *error;
-  const auto fit_swings = [&walk]() -> std::optional<std::string> {
-    for (int side : {left, right}) {
-      if (auto error = walk.fit_swing(side)) return error;
-    }
-    return std::nullopt;
-  };
-  for (int round = 0; round < 3; ++round) {
-    if (auto error = fit_swings()) return *error;
-    if (auto error = walk.fit_pelvis_height(true)) return *error;
-  }
-  if (auto error = fit_swings()) return *error;
-  walk.standing_height_ = std::numeric_limits<double>::infinity();
-  for (int side : {left, right}) {
-    const double reach = leg_reach(walk.thigh_[side], walk.shank_[side], walk.reaching_knee_flexion_);
-    const double sideways = walk.hip_offset_[side].x - walk.foot_side_[side];
-    walk.standing_height_ = std::min(walk.standing_height_, walk.ankle_height_[side] +
-                                                                std::sqrt(reach * reach - sideways * sideways) -
-                                                                walk.hip_offset_[side].y);
-  }
+  if (auto error = walk.read_skeleton()) return *error;
+  if (auto error = walk.plan_strides()) return *error;
   return walk;
 }
 
-// The first step from standing: the left foot stands where the walk's first left plant is, the right
-// swings from beside it to its first plant while the hips speed up evenly from rest to the walking
-// speed.
-void Walk::plan_start() {
+// The legs, feet, arms and spine, and their rest geometry.
+std::optional<std::string> Walk::read_skeleton() {
+  const Skeleton& s = *skeleton_;
+  const auto root = s.find_joint("HumanoidRoot");
+  if (!root || *root != 0) return std::string("the walk needs HumanoidRoot as the skeleton's root joint");
+  root_ = *root;
+  for (int side : {left, right}) {
+    auto leg = LimbChain::build(skeleton_, side == left ? Limb::left_leg : Limb::right_leg);
+    if (!leg) return "the walk needs legs: " + leg.error();
+    legs_[side] = std::move(leg).value();
+    auto foot = foot_points(s, side == left ? FootSide::left : FootSide::right);
+    if (!foot) return "the walk needs feet: " + foot.error();
+    feet_[side] = foot.value();
+  }
+  const auto hip_centre = [&](int side) { return s.rest_centres()[legs_[side]->root_joint()]; };
+  const glm::dvec3 hip_middle = 0.5 * (hip_centre(left) + hip_centre(right));
+  hips_to_root_ = s.rest_centres()[root_] - hip_middle;
+  double rest_flexion = std::numeric_limits<double>::infinity();
+  for (int side : {left, right}) {
+    const LimbChain& leg = *legs_[side];
+    const glm::dvec3& thigh = s.rest_offsets()[leg.middle_joint()];
+    const glm::dvec3& shank = s.rest_offsets()[leg.end_joint()];
+    hip_offset_[side] = hip_centre(side) - hip_middle;
+    thigh_[side] = glm::length(thigh);
+    shank_[side] = glm::length(shank);
+    rest_flexion_[side] = angle_between(thigh, shank);
+    rest_lean_[side] = std::atan2(-shank.z, -shank.y);
+    rest_flexion = std::min(rest_flexion, rest_flexion_[side]);
+  }
+  least_flexion_ = std::max(0.0, least_knee_flexion - rest_flexion);
+
+  spine_[0] = s.find_joint("vl5").value_or(-1);
+  spine_[1] = s.find_joint("vt6").value_or(-1);
+  for (int side : {left, right}) {
+    auto arm = LimbChain::build(skeleton_, side == left ? Limb::left_arm : Limb::right_arm);
+    if (!arm) continue;
+    shoulder_[side] = arm.value().root_joint();
+    elbow_[side] = arm.value().middle_joint();
+    const glm::dvec3 upper_arm = glm::normalize(s.rest_offsets()[elbow_[side]]);
+    const glm::dvec3 axis = glm::cross(upper_arm, -up);
+    arm_hang_[side] = glm::length(axis) > 1e-9 ? glm::angleAxis(angle_between(upper_arm, -up), glm::normalize(axis))
+                                               : glm::dquat(1.0, 0.0, 0.0, 0.0);
+    // A relaxed bend about the humanoid's lateral axis, as that axis lies once the arm hangs.
+    elbow_bend_[side] = glm::angleAxis(-0.3, glm::conjugate(arm_hang_[side]) * lateral_axis);
+  }
+  return std::nullopt;
+}
+
+// The steady strides. The pelvis rides on the leading leg, so its height needs only each stance
+// knee curve and the foot's pitch up to the other foot's strike. From them: the trailing heel's
+// rise into that strike, which keeps the height and its rate continuous there; pre-swing's rise to
+// toe-off, where the knee flexes as far as the ball on the ground lets it; and the swing from that
+// toe-off to the next strike.
+std::optional<std::string> Walk::plan_strides() {
   const ResolvedGait& gait = gait_;
-  start_travel_ = 0.5 * (gait.step_length - gait.velocity * gait.double_support_time);  // the left foot trails so far
+  const double cycle = gait.cycle_time;
+  const double step = gait.step_time;
+  const double stance = gait.stance_time;
+  for (int side : {left, right}) foot_side_[side] = (side == left ? 0.5 : -0.5) * gait.step_width;
+  // The flat foot's ankle is further on than its heel by the heel's length.
+  plant_lead_ = heel_strike_lead * gait.step_length - 0.5 * (feet_[left].heel.z + feet_[right].heel.z);
+  foot_flat_ = foot_flat_in_stance * stance;
+  strike_pitch_ = strike_pitch;
+  strike_pitch_rate_ = strike_pitch_rate_fraction * strike_pitch / foot_flat_;
+
+  const double loading = std::max(gait.stance_knee_flexion, least_flexion_);
+  const double strike = std::max(std::min(strike_knee, loading), least_flexion_);
+  const double terminal = std::max(std::min(terminal_knee, loading), least_flexion_);
+  const double other_strike = terminal + (other_strike_knee - terminal_knee);
+  const double loading_peak = std::min(loading_peak_in_stance * stance, 0.35 * step);
+  const double terminal_at = std::min(terminal_stance_in_stance * stance, 0.8 * step);
+  {
+    const std::array<double, 4> times = {0.0, loading_peak, terminal_at, step};
+    const std::array<double, 4> values = {strike, loading, terminal, other_strike};
+    // The knee flexes from the strike at the normal rate for the normal loading flexion, slower for less.
+    const double loading_rate = strike_knee_rate * (loading - strike) / (default_stance_knee_flexion - strike_knee);
+    const std::array<double, 4> rates = {std::max(0.0, loading_rate) / cycle, 0.0, 0.0, other_strike_knee_rate / cycle};
+    auto knee = keyed(times, values, rates);
+    if (!knee) return "stance knee: " + knee.error();
+    for (Stride& stride : strides_) stride.knee = knee.value();
+  }
+  const double default_heel_off = std::min(heel_off_in_stance * stance, 0.8 * step);
+  const auto pitch_curve = [&](double heel_off, double rise, double rise_rate, double toe_off, double toe_off_rate) {
+    const std::array<double, 5> times = {0.0, foot_flat_, heel_off, step, stance};
+    const std::array<double, 5> values = {-strike_pitch_, 0.0, 0.0, rise, toe_off};
+    const std::array<double, 5> rates = {strike_pitch_rate_, 0.0, 0.0, rise_rate, toe_off_rate};
+    return keyed(times, values, rates);
+  };
+  {
+    auto flat = pitch_curve(default_heel_off, 0.0, 0.0, 0.0, 0.0);  // until the heel rises
+    if (!flat) return "stance pitch: " + flat.error();
+    for (Stride& stride : strides_) stride.pitch = flat.value();
+  }
+  // The pelvis rises from its lowest, in loading response, by no more than max_pelvis_travel.
+  pelvis_ceiling_ = std::numeric_limits<double>::infinity();
+  double lowest = pelvis_ceiling_;  // in loading response, where the pelvis is lowest
+  for (int side : {left, right}) {
+    for (int i = 0; i <= 24; ++i) {
+      const double since = loading_peak * i / 24.0;
+      lowest = std::min(lowest, leading_height(side, side * step + since, strides_[side].pitch->at(since).x));
+    }
+  }
+  pelvis_ceiling_ = lowest + max_pelvis_travel * skeleton_->body_height();
+
+  const double h = 1e-5 * step;
+  double rises[2]{};
+  double rise_rates[2]{};
+  for (int side : {left, right}) {
+    // Into the other foot's strike: the pitch, and its rate, at which the height this leg holds
+    // becomes the one the other leg takes over at.
+    const int other = 1 - side;
+    const double strike_time = side * step + step;  // the other foot's
+    const double taken_over = leading_height(other, strike_time, -strike_pitch_);
+    const auto held = [&](double time, double rise) { return leading_height(side, time, rise); };
+    double low = 0.0;
+    double high = 0.45 * pi;
+    if (held(strike_time, high) < taken_over) return std::string("the trailing leg cannot reach the other's heel strike");
+    for (int i = 0; i < 60; ++i) {
+      const double middle = 0.5 * (low + high);
+      (held(strike_time, middle) < taken_over ? low : high) = middle;
+    }
+    const double rise = std::max(0.5 * (low + high), least_heel_rise);
+    const double taken_over_rate = rate_after(
+        [&](double time) { return leading_height(other, time, strides_[other].pitch->at(time - strike_time).x); },
+        strike_time, h);
+    const double held_rate = rate_before([&](double time) { return held(time, rise); }, strike_time, h);
+    const double per_rise = (held(strike_time, rise + 1e-6) - held(strike_time, rise - 1e-6)) / 2e-6;
+    rises[side] = rise;
+    rise_rates[side] = (taken_over_rate - held_rate) / per_rise;
+    // A rise from rest that neither dips below flat nor overshoots: no faster at its end than 2.5
+    // times its mean rate, starting later if need be.
+    strides_[side].heel_off = default_heel_off;
+    if (rise_rates[side] > 0.0) strides_[side].heel_off = std::max(default_heel_off, step - 2.5 * rise / rise_rates[side]);
+  }
+  for (int side : {left, right}) {
+    // Toe-off: the knee flexed short of the most it can with the ball on the ground.
+    const double toe_off = side * step + stance;
+    const glm::dvec3 hip = steady_hip(side, toe_off);
+    const Plant plant = plant_of(side, side * step);
+    const glm::dvec3 ball = plant.ankle + plant.heading * feet_[side].ball;
+    const double closest = glm::length(hip - ball) - glm::length(feet_[side].ball);
+    const double most = flexion_at_reach(thigh_[side], shank_[side], closest) - rest_flexion_[side];
+    const double flexion = std::max(other_strike + degrees(2.0), std::min(toe_off_knee, most - toe_off_knee_margin));
+    // No faster a roll than fastest_pre_swing_roll where the leg still reaches: at high cadences,
+    // where double support all but vanishes, the knee straightens through pre-swing instead.
+    const double reaching = pitch_to_reach(side, plant, hip, knee_reach(side, least_flexion_ + degrees(1.0)));
+    const double toe_off_pitch = std::max(reaching, std::min(pitch_to_reach(side, plant, hip, knee_reach(side, flexion)),
+                                                             rises[side] + fastest_pre_swing_roll / cycle * (stance - step)));
+    const double rate = toe_off_pitch_rate_fraction * (toe_off_pitch - rises[side]) / (stance - step);
+    auto pitch = pitch_curve(strides_[side].heel_off, rises[side], rise_rates[side], toe_off_pitch, rate);
+    if (!pitch) return "stance pitch: " + pitch.error();
+    strides_[side].pitch = std::move(pitch).value();
+  }
+  for (int side : {left, right}) {
+    strides_[side].toe_off = stance_motion(side, side * step + stance);
+    strides_[side].strike = stance_motion(side, side * step + cycle);
+    if (auto error = fit_swing(side)) return error;
+  }
+  return std::nullopt;
+}
+
+// The first step from standing: the left foot stands where the walk's first left plant is, the right
+// swings from beside it to its first heel strike while the hips speed up evenly from rest to the
+// walking speed from above the left ankle.
+std::optional<std::string> Walk::plan_start() {
+  const ResolvedGait& gait = gait_;
+  start_travel_ = gait.step_length - plant_lead_;
+  if (!(start_travel_ > 0.0)) return std::string("first step: the step is too short to start from standing");
   start_duration_ = 2.0 * start_travel_ / gait.velocity;
   steady_shift_ = gait.step_time - start_duration_;
   steady_begin_ = gait.step_time;
-  distance_offset_ = gait.step_length - start_travel_;
-  // Late, as the hips gather speed: the foot keeps within the leg's reach.
-  build_swing_of(start_swing_, plant_lead_ + start_travel_, 0.0, 0.8 * swing_lift_[right], start_duration_, 0.7);
+  distance_offset_ = plant_lead_;
+  const Ground standing_ground = ground_at(distance_offset_);
+  start_stand_.ankle = standing_ground.point + standing_ground.left * foot_side_[right] +
+                       up * skeleton_->rest_centres()[feet_[right].ankle].y;
+  start_stand_.heading = plant_of(left, 0.0).heading;
+  const Body standing = start_body(0.0);
+  start_stand_.ankle_angle = shank_lean(right, hip_of(right, standing.hips, pelvis_turn(standing.ground.heading, 0.0, 0.0)),
+                                        start_stand_.ankle, standing.ground.forward);
+  if (auto error = build_swing(start_swing_, start_stand_, start_stand_.ankle.y, strike_at(right, gait.step_time), start_duration_,
+                               0.8 * strides_[right].swing.lift)) {
+    return "first step: " + *error;
+  }
+  start_swing_.leaves_flat = true;
+  return std::nullopt;
 }
 
-// The last step to standing: after the first heel strike at or after the stop time that foot stays
-// flat, the other swings to beside it, and the hips slow down evenly to rest above the feet.
+// The last step to standing: after the first heel strike at or after the stop time that foot rolls
+// flat and stays, the other swings to beside it after its toe-off, and the hips slow down evenly to
+// rest above the feet.
 std::optional<std::string> Walk::plan_stop() {
   const ResolvedGait& gait = gait_;
   // In steady time the left heel strikes at k * cycle, the right at step + k * cycle.
@@ -198,19 +360,32 @@ std::optional<std::string> Walk::plan_stop() {
   stop_side_ = static_cast<int>(std::llround(steps)) % 2 == 0 ? left : right;
   stop_begin_ = stop_strike_ - steady_shift_;
   stop_duration_ = 2.0 * plant_lead_ / gait.velocity;
+  if (!(stop_duration_ > gait.double_support_time)) return std::string("last step: the step is too short to stop");
   const int other = 1 - stop_side_;
-  // From the other foot's toe-off ankle, ahead of its plant, to beside the stopping foot, a step ahead.
-  const double span = swing_[other].span - gait.step_length;
-  if (auto error = build_swing_of(stop_swing_, span, swing_start_rise_[other], 0.8 * swing_lift_[other],
-                                  stop_duration_ - gait.double_support_time, 0.4)) {
-    return "last step: " + *error;
+  const Plant stopping = plant_of(stop_side_, stop_strike_);
+  stop_lift_off_ = lift_off([this](double since) { return stop_body(since); }, other, gait.double_support_time,
+                            plant_of(other, stop_strike_ - gait.step_time).heading);
+  stop_beside_.ankle = stopping.ankle + (stopping.heading * lateral_axis) * (foot_side_[other] - foot_side_[stop_side_]);
+  stop_beside_.ankle.y = skeleton_->rest_centres()[feet_[other].ankle].y;
+  stop_beside_.heading = stopping.heading;
+  // Twice: the standing hips follow from where the swing puts the foot, its flat ankle from them.
+  for (int round = 0; round < 2; ++round) {
+    if (auto error = build_swing(stop_swing_, stop_lift_off_, stop_beside_.ankle.y, stop_beside_,
+                                 stop_duration_ - gait.double_support_time, strides_[other].swing.lift)) {
+      return "last step: " + *error;
+    }
+    stop_swing_.lands_flat = true;
+    const Body stopped = stop_body(stop_duration_);
+    stop_beside_.ankle_angle = shank_lean(other, hip_of(other, stopped.hips, pelvis_turn(stopped.ground.heading, 0.0, 0.0)),
+                                          stop_beside_.ankle, stopped.ground.forward);
   }
   return std::nullopt;
 }
 
 // Hands the walk over to `next` at this gait's first heel strike at or after `time`. Over the step
 // that follows both gaits run side by side, in step, weighted from this one to the next: the foot
-// that struck stays planted, the other swings from its plant in this gait to its plant in the next.
+// that struck rolls as both gaits have it, the other swings from its toe-off in this gait to its
+// strike in the next.
 std::optional<std::string> Walk::hand_over(double time, Walk next) {
   const double asked = std::max(steady_time(time), steady_begin_);
   const double steps = std::ceil(asked / gait_.step_time - 1e-12);
@@ -225,23 +400,136 @@ std::optional<std::string> Walk::hand_over(double time, Walk next) {
   next.steady_shift_ = next.steady_begin_ - (hand_over_begin_ + hand_over_duration_);
   const double plant = gait_.velocity * hand_over_strike_ + plant_lead_ - distance_offset_;
   next.distance_offset_ = next.gait_.velocity * hand_over_next_strike_ + next.plant_lead_ - plant;
-
-  const int other = 1 - hand_over_side_;
-  glm::dvec3 from;
-  glm::dvec3 to;
-  glm::dquat foot;
-  planted_foot(other, hand_over_strike_ - gait_.step_time, toe_off_rise_, from, foot);
-  next.planted_foot(other, next.steady_begin_, 0.0, to, foot);
   hand_over_toe_off_ = gait_.double_support_time / gait_.step_time;
-  const double span = std::hypot(to.x - from.x, to.z - from.z);
-  if (auto error = build_swing_of(hand_over_swing_, span, swing_start_rise_[other],
-                                  0.5 * (swing_lift_[other] + next.swing_lift_[other]),
-                                  hand_over_duration_ * (1.0 - hand_over_toe_off_), 0.5)) {
-    return "gait change: " + *error;
-  }
   following_.clear();
   following_.push_back(std::move(next));
+
+  // The lift-off: the time into the step at which its progress reaches the toe-off.
+  double low = 0.0;
+  double high = hand_over_duration_;
+  for (int i = 0; i < 60; ++i) {
+    const double middle = 0.5 * (low + high);
+    (hand_over_progress(middle) < hand_over_toe_off_ ? low : high) = middle;
+  }
+  const int other = 1 - hand_over_side_;
+  hand_over_lift_off_ = lift_off([this](double since) { return hand_over_body(since); }, other, low,
+                                 plant_of(other, hand_over_strike_ - gait_.step_time).heading);
+  const Walk& then = following_.front();
+  const FootMotion landing = then.strike_at(other, then.steady_begin_);
+  const double lift = 0.5 * (strides_[other].swing.lift + then.strides_[other].swing.lift);
+  if (auto error = build_swing(hand_over_swing_, hand_over_lift_off_, then.plant_of(other, then.steady_begin_).ankle.y, landing,
+                               hand_over_duration_ * (1.0 - hand_over_toe_off_), lift)) {
+    following_.clear();
+    return "gait change: " + *error;
+  }
   return std::nullopt;
+}
+
+// A swing path from `from` to `to` over `duration`, rising to `lift` above `base` (the landing
+// ankle's height when flat); it leaves and arrives in the direction and at the speed of the ends'
+// motions, and the ankle's dorsiflexion turns from the one end's to the other's at their rates,
+// through neutral after toe-off's plantarflexion and a slight dorsiflexion in mid-swing.
+std::optional<std::string> Walk::build_swing(Swing& swing, const FootMotion& from, double base, const FootMotion& to,
+                                             double duration, double lift) {
+  glm::dvec3 ahead = to.ankle - from.ankle;
+  ahead.y = 0.0;
+  const double span = glm::length(ahead);
+  if (!(span > 0.0 && duration > 0.0)) return std::string("a swing needs a forward span and a duration");
+  ahead /= span;
+  const double start_rise = from.ankle.y - base;
+  const double end_rise = to.ankle.y - base;
+  const double top = std::max(lift, start_rise);
+  const auto in_profile = [&ahead](const glm::dvec3& v) { return CurvePoint<2>(glm::dot(v, ahead), v.y); };
+  const std::array<CurvePoint<2>, 4> knots = {CurvePoint<2>(0.0, start_rise), CurvePoint<2>(lift_at * span, top),
+                                              CurvePoint<2>(0.75 * span, end_rise + 0.4 * (top - end_rise)),
+                                              CurvePoint<2>(span, end_rise)};
+  // An end that moves leaves along its velocity, one at rest along the chord.
+  const auto end_tangent = [span](const CurvePoint<2>& velocity, const CurvePoint<2>& chord) {
+    const double speed = glm::length(velocity);
+    return speed > 1e-9 * span ? velocity * (glm::length(chord) / speed) : chord;
+  };
+  const std::array<CurvePoint<2>, 4> tangents = {end_tangent(in_profile(from.velocity), knots[1] - knots[0]),
+                                                 0.5 * (knots[2] - knots[0]), 0.5 * (knots[3] - knots[1]),
+                                                 end_tangent(in_profile(to.velocity), knots[3] - knots[2])};
+  auto path = Curve<2>::hermite(knots, tangents);
+  if (!path) return "swing path: " + path.error();
+  // The double interpolant's velocity: from the leaving speed up to its fastest and down to the
+  // arriving speed, covering the path.
+  const double length = path.value().length();
+  const double leaving = glm::length(from.velocity);
+  const double arriving = glm::length(to.velocity);
+  // Where the ends are fast for the path (at high cadences), the middle key comes earlier so that
+  // the speed never falls below zero.
+  if (!(2.0 * length > duration * arriving)) return std::string("the swing is too short for its landing's speed");
+  const double middle_at =
+      std::min(fastest_at * duration, 0.95 * (2.0 * length - duration * arriving) / std::max(leaving - arriving, 1e-12));
+  const double middle = (2.0 * length - middle_at * leaving - (duration - middle_at) * arriving) / duration;
+  const std::array<double, 3> times = {0.0, middle_at, duration};
+  const std::array<double, 3> speeds = {leaving, middle, arriving};
+  auto distance = DistanceCurve::from_velocity(times, speeds);
+  if (!distance) return "swing distance: " + distance.error();
+  const std::array<double, 4> ankle_times = {0.0, neutral_ankle_at * duration, 0.6 * duration, duration};
+  const std::array<double, 4> ankle_angles = {from.ankle_angle, 0.0, swing_dorsiflexion, to.ankle_angle};
+  const std::array<double, 4> ankle_rates = {from.ankle_rate, swing_dorsiflexion / (0.6 - neutral_ankle_at) / duration,
+                                             0.0, to.ankle_rate};
+  auto ankle = keyed(ankle_times, ankle_angles, ankle_rates);
+  if (!ankle) return "swing ankle: " + ankle.error();
+  swing.path = std::move(path).value();
+  swing.distance = std::move(distance).value();
+  swing.ankle = std::move(ankle).value();
+  swing.span = span;
+  swing.lift = top;
+  swing.duration = duration;
+  return std::nullopt;
+}
+
+// The lift at which the swinging knee peaks at swing_knee_peak, by the secant method, over the
+// first swing of `side`. Only the swing path changes with the lift: the hip along the swing is
+// found once.
+std::optional<std::string> Walk::fit_swing(int side) {
+  constexpr int intervals = 100;
+  const ResolvedGait& gait = gait_;
+  const double lift_off = side * gait.step_time + gait.stance_time;
+  std::array<glm::dvec3, intervals + 1> hips{};
+  for (int i = 0; i <= intervals; ++i) hips[i] = steady_hip(side, lift_off + gait.swing_time * i / intervals);
+  const double base = plant_of(side, side * gait.step_time + gait.cycle_time).ankle.y;
+  const FootMotion& departure = strides_[side].toe_off;
+  const FootMotion& arrival = strides_[side].strike;
+  Swing& swing = strides_[side].swing;
+  const auto peak_flexion = [&](double lift) {
+    if (build_swing(swing, departure, base, arrival, gait.swing_time, lift)) return 0.0;
+    double peak = 0.0;
+    for (int i = 0; i <= intervals; ++i) {
+      const glm::dvec3 ankle = swing_ankle(swing, gait.swing_time * i / intervals, departure, arrival, base);
+      peak = std::max(peak, flexion_at_reach(thigh_[side], shank_[side], glm::length(ankle - hips[i])));
+    }
+    return peak - rest_flexion_[side];
+  };
+  const double height = skeleton_->body_height();
+  const double lowest = departure.ankle.y - base + 0.005 * height;
+  double low = std::max(lowest, 0.02 * height);
+  double high = 0.12 * height;
+  double miss_low = peak_flexion(low) - swing_knee_peak;
+  double miss_high = peak_flexion(high) - swing_knee_peak;
+  for (int i = 0; i < 30 && std::abs(miss_high) > 1e-6 && miss_high != miss_low; ++i) {
+    const double next = std::clamp(high - miss_high * (high - low) / (miss_high - miss_low), lowest, 0.3 * height);
+    low = high;
+    miss_low = miss_high;
+    high = next;
+    miss_high = peak_flexion(high) - swing_knee_peak;
+  }
+  return build_swing(swing, departure, base, arrival, gait.swing_time, high);
+}
+
+// How far a gait change's step has come `since` seconds into it, from 0 to 1: Hermite weights that
+// leave at this gait's pace and arrive at the next's.
+double Walk::hand_over_progress(double since) const {
+  const double span = hand_over_duration_;
+  const double u = std::clamp(since / span, 0.0, 1.0);
+  const double h01 = u * u * (3.0 - 2.0 * u);
+  const double h10 = u * (1.0 - u) * (1.0 - u);
+  const double h11 = u * u * (u - 1.0);
+  return h10 * span / gait_.step_time + h01 + h11 * span / following_.front().gait_.step_time;
 }
 
 // The step of a gait change, `since` seconds into it.
@@ -249,11 +537,10 @@ Walk::Body Walk::hand_over_body(double since) const {
   const Walk& next = following_.front();
   const double span = hand_over_duration_;
   const double u = std::clamp(since / span, 0.0, 1.0);
-  // Hermite weights on [0, 1]: the step's progress leaves at this gait's pace and arrives at the next's.
   const double h01 = u * u * (3.0 - 2.0 * u);
   const double h10 = u * (1.0 - u) * (1.0 - u);
   const double h11 = u * u * (u - 1.0);
-  const double progress = h10 * span / gait_.step_time + h01 + h11 * span / next.gait_.step_time;
+  const double progress = hand_over_progress(since);
   const double this_time = hand_over_strike_ + progress * gait_.step_time;
   const double next_time = hand_over_next_strike_ + progress * next.gait_.step_time;
   const double weight = smoothstep(progress);
@@ -267,33 +554,31 @@ Walk::Body Walk::hand_over_body(double since) const {
   body.ground = ground_at(hips_along + distance_offset_);
   body.rotation = blend(pelvic_rotation_at(this_time), next.pelvic_rotation_at(next_time));
   body.tilt = blend(pelvic_tilt_at(this_time), next.pelvic_tilt_at(next_time));
-  body.arm_swing = blend(gait_.arm_swing * std::cos(2.0 * pi * this_time / gait_.cycle_time),
-                         next.gait_.arm_swing * std::cos(2.0 * pi * next_time / next.gait_.cycle_time));
+  body.arm_swing = blend(arm_swing_at(this_time), next.arm_swing_at(next_time));
   const glm::dvec3 hips = body.ground.point + body.ground.left * blend(lateral_at(this_time), next.lateral_at(next_time));
-  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
+  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
 
   const int striking = hand_over_side_;
   const int other = 1 - striking;
-  const double rise = blend(heel_rise(progress * gait_.step_time), next.heel_rise(progress * next.gait_.step_time));
-  planted_foot(striking, hand_over_strike_, rise, body.ankle[striking], body.foot[striking]);
-  if (progress < hand_over_toe_off_) {
-    place_foot(other, this_time, body.ankle[other], body.foot[other]);
+  const double since_this = progress * gait_.step_time;
+  const double since_next = progress * next.gait_.step_time;
+  place_rolled(striking, plant_of(striking, hand_over_strike_),
+               blend(strides_[striking].pitch->at(since_this).x, next.strides_[striking].pitch->at(since_next).x), body);
+  const double knee = blend(strides_[striking].knee->at(since_this).x, next.strides_[striking].knee->at(since_next).x);
+  double height = riding_height(striking, hips, pelvis, body.ankle[striking], knee);
+  const bool swinging = progress > hand_over_toe_off_ && hand_over_swing_.path;
+  const double since_lift = (progress - hand_over_toe_off_) / (1.0 - hand_over_toe_off_) * hand_over_duration_ *
+                            (1.0 - hand_over_toe_off_);
+  if (!swinging) {
+    place_rolled(other, plant_of(other, hand_over_strike_ - gait_.step_time),
+                 strides_[other].pitch->at(gait_.step_time + since_this).x, body);
   } else {
-    glm::dvec3 from;
-    glm::dquat from_foot;
-    planted_foot(other, hand_over_strike_ - gait_.step_time, toe_off_rise_, from, from_foot);
-    glm::dvec3 to;
-    glm::dquat to_foot;
-    next.planted_foot(other, next.steady_begin_, 0.0, to, to_foot);
-    const double swing_time = hand_over_duration_ * (1.0 - hand_over_toe_off_);
-    swing_foot(hand_over_swing_, (progress - hand_over_toe_off_) / (1.0 - hand_over_toe_off_) * swing_time, from,
-               from_foot, to, to_foot, body.ankle[other], body.foot[other]);
+    place_swinging(other, hand_over_swing_, since_lift, hand_over_lift_off_, next.strike_at(other, next.steady_begin_),
+                   next.plant_of(other, next.steady_begin_).ankle.y, body.ground.forward, body);
   }
-  double height = blend(pelvis_height_at(this_time), next.pelvis_height_at(next_time));
-  for (int side : {left, right}) {
-    height = std::min(height, reaching_height(side, hips, pelvis, body.ankle[side], reaching_knee_flexion_));
-  }
+  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, least_flexion_)));
   body.hips = hips + up * height;
+  if (swinging) pitch_swinging(other, hand_over_swing_, since_lift, hip_of(other, body.hips, pelvis), body.ground.forward, body);
   return body;
 }
 
@@ -310,128 +595,6 @@ std::optional<double> Walk::stop_time() const {
 
 // Steady time runs as if this gait's walk had always been under way, its left heel striking at 0.
 double Walk::steady_time(double time) const { return time + steady_shift_; }
-
-// At each of many times in a cycle, the highest pelvis at which the leading stance knee has no less
-// than its flexion and every other leg still reaches its foot.
-std::optional<std::string> Walk::fit_pelvis_height(bool swing_legs_reach) {
-  const ResolvedGait& gait = gait_;
-  const std::array<double, 4> flexion_times = {0.0, gait.double_support_time,
-                                               0.5 * (gait.step_time + gait.double_support_time), gait.step_time};
-  const std::array<CurvePoint<1>, 4> flexions = {
-      CurvePoint<1>(stance_knee_.heel_strike), CurvePoint<1>(stance_knee_.loading_response),
-      CurvePoint<1>(stance_knee_.mid_stance), CurvePoint<1>(stance_knee_.mid_stance)};
-  auto leading_knee = TimedCurve<1>::cardinal(flexion_times, flexions);
-  if (!leading_knee) return "stance knee: " + leading_knee.error();
-  const double reaching = reaching_knee_flexion_;
-  const double cycle = gait.cycle_time;
-  std::array<double, pelvis_keys_per_cycle + 4> key_times{};
-  std::array<CurvePoint<1>, pelvis_keys_per_cycle + 4> key_heights{};
-  for (int i = 0; i < pelvis_keys_per_cycle; ++i) {
-    const double time = cycle * i / pelvis_keys_per_cycle;
-    std::array<double, 2> limits{};
-    for (int side : {left, right}) {
-      const double since_strike = std::fmod(time - side * gait.step_time + cycle, cycle);
-      if (since_strike < gait.step_time) {
-        limits[side] = stance_hip_height(side, time, leading_knee.value().at(since_strike).x);
-      } else if (since_strike <= gait.stance_time || swing_legs_reach) {
-        limits[side] = stance_hip_height(side, time, reaching);
-      } else {
-        limits[side] = std::numeric_limits<double>::infinity();
-      }
-    }
-    // A smooth minimum, below both: where one leg's limit takes over from the other's the pelvis
-    // turns gently instead of at a kink.
-    const double lower = std::min(limits[0], limits[1]);
-    const double upper = std::max(limits[0], limits[1]);
-    const double softness = pelvis_softness * skeleton_->body_height();
-    const double height = std::isinf(upper) ? lower : lower - softness * std::log1p(std::exp(-(upper - lower) / softness));
-    key_times[i + 2] = time;
-    key_heights[i + 2] = CurvePoint<1>(height);
-  }
-  for (int i = 0; i < 2; ++i) {  // two keys of the neighbouring cycles on each side: a smooth repeat
-    key_times[i] = key_times[pelvis_keys_per_cycle + i] - cycle;
-    key_heights[i] = key_heights[pelvis_keys_per_cycle + i];
-    key_times[pelvis_keys_per_cycle + 2 + i] = key_times[2 + i] + cycle;
-    key_heights[pelvis_keys_per_cycle + 2 + i] = key_heights[2 + i];
-  }
-  auto pelvis_height = TimedCurve<1>::cardinal(key_times, key_heights);
-  if (!pelvis_height) return "pelvis height: " + pelvis_height.error();
-  pelvis_height_ = std::move(pelvis_height).value();
-  return std::nullopt;
-}
-
-// A swing path over `span` from `rise` above its landing height to the landing, rising to `lift`,
-// traversed with an ease-in, ease-out velocity over `duration`, fastest at that fraction of it.
-std::optional<std::string> Walk::build_swing_of(Swing& swing, double span, double rise, double lift, double duration,
-                                                double fastest_at) {
-  if (!(span > 0.0 && duration > 0.0)) return std::string("a swing needs a forward span and a duration");
-  // Up from the starting height first, so that the toe clears the ground as the foot turns flat.
-  const std::array<CurvePoint<2>, 5> knots = {CurvePoint<2>(0.0, rise), CurvePoint<2>(0.12 * span, rise + 0.6 * (lift - rise)),
-                                              CurvePoint<2>(0.35 * span, lift), CurvePoint<2>(0.7 * span, 0.55 * lift),
-                                              CurvePoint<2>(span, 0.0)};
-  auto path = Curve<2>::cardinal(knots);
-  if (!path) return "swing path: " + path.error();
-  const double length = path.value().length();
-  const std::array<double, 3> times = {0.0, fastest_at * duration, duration};
-  const std::array<double, 3> speeds = {0.0, 2.0 * length / duration, 0.0};
-  auto distance = DistanceCurve::from_velocity(times, speeds);
-  if (!distance) return "swing distance: " + distance.error();
-  swing.path = std::move(path).value();
-  swing.distance = std::move(distance).value();
-  swing.span = span;
-  return std::nullopt;
-}
-
-std::optional<std::string> Walk::build_swing(int side, double lift) {
-  swing_lift_[side] = lift;
-  return build_swing_of(swing_[side], swing_[side].span, swing_start_rise_[side], lift, gait_.swing_time, 0.5);
-}
-
-// The lift at which the swinging knee peaks at swing_knee_peak, by the secant method, over the
-// first swing of `side`. Only the swing path changes with the lift: the hip along the swing and the
-// plants it swings between are found once.
-std::optional<std::string> Walk::fit_swing(int side) {
-  constexpr int intervals = 100;
-  const double first_strike = side * gait_.step_time;
-  std::array<double, intervals + 1> times{};
-  std::array<glm::dvec3, intervals + 1> hips{};
-  for (int i = 0; i <= intervals; ++i) {
-    times[i] = first_strike + gait_.stance_time + gait_.swing_time * i / intervals;
-    hips[i] = hip_position(side, times[i]);
-  }
-  const SwingPlants plants = swing_plants(side, first_strike);
-  const auto peak_flexion = [&](double lift) {
-    if (build_swing(side, lift)) return 0.0;
-    double peak = 0.0;
-    for (int i = 0; i <= intervals; ++i) {
-      glm::dvec3 ankle;
-      glm::dquat foot;
-      const FootPhase phase = foot_phase(side, times[i]);
-      if (phase.cycle == 0 && phase.since_strike > gait_.stance_time) {
-        swing_foot(swing_[side], phase.since_strike - gait_.stance_time, plants.from, plants.from_foot, plants.to,
-                   plants.to_foot, ankle, foot);
-      } else {
-        place_foot(side, times[i], ankle, foot);  // the ends, where rounding puts them in a stance
-      }
-      peak = std::max(peak, flexion_at_reach(thigh_[side], shank_[side], glm::length(ankle - hips[i])));
-    }
-    return peak;
-  };
-  const double height = skeleton_->body_height();
-  const double lowest = swing_start_rise_[side] + 0.01 * height;
-  double low = std::max(lowest, 0.02 * height);
-  double high = 0.15 * height;
-  double miss_low = peak_flexion(low) - swing_knee_peak;
-  double miss_high = peak_flexion(high) - swing_knee_peak;
-  for (int i = 0; i < 30 && std::abs(miss_high) > 1e-6 && miss_high != miss_low; ++i) {
-    const double next = std::clamp(high - miss_high * (high - low) / (miss_high - miss_low), lowest, 0.3 * height);
-    low = high;
-    miss_low = miss_high;
-    high = next;
-    miss_high = peak_flexion(high) - swing_knee_peak;
-  }
-  return build_swing(side, high);
-}
 
 Walk::Ground Walk::ground_at(double steady_distance) const {
   const double distance = steady_distance - distance_offset_;
@@ -462,59 +625,33 @@ double Walk::pelvic_rotation_at(double time) const {
   return -gait_.pelvic_rotation * std::cos(2.0 * pi * time / gait_.cycle_time);
 }
 
+// The swing side's hip drops after the heel strike, most just after the other foot's toe-off (the
+// end of double support), and is level again by mid-stance (OpenSim's normal gait: 4 degrees at 16%
+// of the cycle, level from 36% to 50%). Positive tilts raise the left hip.
 double Walk::pelvic_tilt_at(double time) const {
-  // The swing side's hip drops, from the end of double support.
-  return gait_.pelvic_tilt * std::sin(2.0 * pi * (time - 0.5 * gait_.double_support_time) / gait_.cycle_time);
+  const double steps = std::floor(time / gait_.step_time);
+  const double into = (time - steps * gait_.step_time) / gait_.cycle_time;  // of the cycle, since the last strike
+  const double deepest = gait_.double_support_time / gait_.cycle_time + 0.04;
+  const double level = std::min(deepest + 0.2, 0.48);
+  double drop = 0.0;
+  if (into < deepest) {
+    drop = 0.5 * (1.0 - std::cos(pi * into / deepest));
+  } else if (into < level) {
+    drop = 0.5 * (1.0 + std::cos(pi * (into - deepest) / (level - deepest)));
+  }
+  const bool left_leads = static_cast<long long>(steps) % 2 == 0;
+  return (left_leads ? 1.0 : -1.0) * gait_.pelvic_tilt * drop;
 }
 
-glm::dquat Walk::pelvis_orientation(double heading, double time) const {
-  return about_y(heading + pelvic_rotation_at(time)) * about_z(pelvic_tilt_at(time));
+// Each arm swings with the opposite leg: the left arm is back as the left heel strikes.
+double Walk::arm_swing_at(double time) const { return gait_.arm_swing * std::cos(2.0 * pi * time / gait_.cycle_time); }
+
+glm::dquat Walk::pelvis_turn(double heading, double rotation, double tilt) {
+  return about_y(heading + rotation) * about_z(tilt);
 }
 
-// Where the hip is at `time` once the pelvis height is known.
-glm::dvec3 Walk::hip_position(int side, double time) const {
-  const Ground ground = ground_at(gait_.velocity * time);
-  const double height = pelvis_height_at(time);
-  return ground.point + ground.left * lateral_at(time) + up * height +
-         pelvis_orientation(ground.heading, time) * hip_offset_[side];
-}
-
-// The hip midpoint's height at which the stance hip reaches its ankle with the knee so flexed.
-double Walk::stance_hip_height(int side, double time, double knee_flexion) const {
-  const Ground ground = ground_at(gait_.velocity * time);
-  glm::dvec3 ankle;
-  glm::dquat foot;
-  place_foot(side, time, ankle, foot);
-  return reaching_height(side, ground.point + ground.left * lateral_at(time),
-                         pelvis_orientation(ground.heading, time), ankle, knee_flexion);
-}
-
-// The hip midpoint's height at which hip `side` reaches `ankle` with the knee so flexed, for hips
-// at `hips` (height aside) turned by `pelvis`.
-double Walk::reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
-                             double knee_flexion) const {
-  const glm::dvec3 hip = hips + pelvis * hip_offset_[side];
-  const double reach = leg_reach(thigh_[side], shank_[side], knee_flexion);
-  const double horizontal = std::hypot(hip.x - ankle.x, hip.z - ankle.z);
-  return ankle.y + std::sqrt(std::max(0.0, reach * reach - horizontal * horizontal)) - (hip.y - hips.y);
-}
-
-// The foot's pitch about its toe, from heel-off to toe-off.
-double Walk::heel_rise(double since_strike) const {
-  return toe_off_rise_ * smoothstep((since_strike - heel_off_) / (gait_.stance_time - heel_off_));
-}
-
-// The ankle and foot of the plant made at `strike_time`, the heel risen by `rise` about the toe.
-void Walk::planted_foot(int side, double strike_time, double rise, glm::dvec3& ankle, glm::dquat& orientation) const {
-  const Ground ground = ground_at(gait_.velocity * strike_time + plant_lead_);
-  const glm::dquat yaw = about_y(ground.heading);
-  const glm::dvec3 flat = ground.point + ground.left * foot_side_[side] + up * ankle_height_[side];
-  orientation = yaw * about_x(rise);
-  ankle = flat;
-  if (toe_[side] < 0 || rise == 0.0) return;
-  const glm::dvec3& toe_from_ankle = skeleton_->rest_offsets()[toe_[side]];
-  const glm::dvec3 toe = flat + yaw * toe_from_ankle;
-  ankle = toe - orientation * toe_from_ankle;
+glm::dvec3 Walk::hip_of(int side, const glm::dvec3& hips, const glm::dquat& pelvis) const {
+  return hips + pelvis * hip_offset_[side];
 }
 
 Walk::FootPhase Walk::foot_phase(int side, double time) const {
@@ -522,42 +659,241 @@ Walk::FootPhase Walk::foot_phase(int side, double time) const {
   // A time a rounding error before a heel strike counts as the strike itself.
   const double cycles = std::floor((time - first_strike) / gait_.cycle_time + 1e-12);
   const double strike = first_strike + cycles * gait_.cycle_time;
-  return {static_cast<long>(cycles), strike, std::max(0.0, time - strike)};
+  return {strike, std::max(0.0, time - strike)};
 }
 
-void Walk::place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const {
-  const auto [cycle, strike, since_strike] = foot_phase(side, time);
-  if (since_strike <= gait_.stance_time) {
-    planted_foot(side, strike, heel_rise(since_strike), ankle, orientation);
-    return;
-  }
-  const SwingPlants plants = swing_plants(side, strike);
-  swing_foot(swing_[side], since_strike - gait_.stance_time, plants.from, plants.from_foot, plants.to, plants.to_foot,
-             ankle, orientation);
+// The foot whose heel struck last: the left for the first step of each cycle, then the right.
+int Walk::leading_side(double time) const {
+  return foot_phase(left, time).since_strike < gait_.step_time ? left : right;
 }
 
-Walk::SwingPlants Walk::swing_plants(int side, double strike) const {
-  SwingPlants plants;
-  planted_foot(side, strike, toe_off_rise_, plants.from, plants.from_foot);
-  planted_foot(side, strike + gait_.cycle_time, 0.0, plants.to, plants.to_foot);
-  return plants;
+// The plant of the heel strike at steady time `strike`.
+Walk::Plant Walk::plant_of(int side, double strike) const {
+  const Ground ground = ground_at(gait_.velocity * strike + plant_lead_);
+  const double ankle_height = skeleton_->rest_centres()[feet_[side].ankle].y;
+  return {ground.point + ground.left * foot_side_[side] + up * ankle_height, about_y(ground.heading)};
 }
 
-void Walk::swing_foot(const Swing& swing, double since_lift, const glm::dvec3& from, const glm::dquat& from_foot,
-                      const glm::dvec3& to, const glm::dquat& to_foot, glm::dvec3& ankle, glm::dquat& orientation) const {
+// The ankle of `plant` rolled by `pitch` about its heel (toes up, pitch < 0) or its ball (heel up,
+// pitch > 0), and its velocity when the pitch turns at `pitch_rate`.
+glm::dvec3 Walk::rolled_ankle(int side, const Plant& plant, double pitch) const {
+  const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
+  return plant.ankle + plant.heading * (pivot - about_x(pitch) * pivot);
+}
+
+glm::dvec3 Walk::rolled_velocity(int side, const Plant& plant, double pitch, double pitch_rate) const {
+  const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
+  return -(plant.heading * glm::cross(lateral_axis, about_x(pitch) * pivot)) * pitch_rate;
+}
+
+// Hip to ankle with the knee flexed by `flexion` from rest.
+double Walk::knee_reach(int side, double flexion) const {
+  return leg_reach(thigh_[side], shank_[side], rest_flexion_[side] + std::max(flexion, 0.0));
+}
+
+// The hip midpoint's height at which hip `side` is `reach` from `ankle`, for hips at `hips` (height
+// aside) turned by `pelvis`.
+double Walk::reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
+                             double reach) const {
+  const glm::dvec3 hip = hip_of(side, hips, pelvis);
+  const double horizontal = std::hypot(hip.x - ankle.x, hip.z - ankle.z);
+  return ankle.y + std::sqrt(std::max(0.0, reach * reach - horizontal * horizontal)) - (hip.y - hips.y);
+}
+
+// The pitch about its ball at which the foot of `plant` puts its ankle `reach` from `hip`: as far as
+// the heel must rise for the leg to reach.
+double Walk::pitch_to_reach(int side, const Plant& plant, const glm::dvec3& hip, double reach) const {
+  // With w the ball from the ankle at rest, the ankle is ball - R(pitch) w, and
+  // |hip - ankle|^2 = |d|^2 + |w|^2 + 2 d . R(pitch) w for d = hip - ball in the plant's frame:
+  // a cos(pitch) + b sin(pitch) = c, the distance falling as the heel rises towards the hip.
+  const glm::dvec3& w = feet_[side].ball;
+  const glm::dvec3 d = glm::conjugate(plant.heading) * (hip - (plant.ankle + plant.heading * w));
+  const double a = d.y * w.y + d.z * w.z;
+  const double b = d.z * w.y - d.y * w.z;
+  const double c = 0.5 * (reach * reach - glm::dot(d, d) - glm::dot(w, w)) - d.x * w.x;
+  return std::atan2(b, a) + std::acos(std::clamp(c / std::hypot(a, b), -1.0, 1.0));
+}
+
+// How far forward of its rest lean the shank leans, radians, for the knee of the leg from `hip` to
+// `ankle` bent forward as the leg solver bends it (towards a pole far ahead).
+double Walk::shank_lean(int side, const glm::dvec3& hip, const glm::dvec3& ankle, const glm::dvec3& forward) const {
+  const glm::dvec3 leg = ankle - hip;
+  const double length = glm::length(leg);
+  const glm::dvec3 along = leg / length;
+  const glm::dvec3 pole = glm::normalize(10.0 * forward + up);
+  const glm::dvec3 bend = glm::normalize(pole - glm::dot(pole, along) * along);
+  const double t = thigh_[side];
+  const double s = shank_[side];
+  const double at_hip = std::acos(std::clamp((t * t + length * length - s * s) / (2.0 * t * length), -1.0, 1.0));
+  const glm::dvec3 knee = hip + t * (std::cos(at_hip) * along + std::sin(at_hip) * bend);
+  const glm::dvec3 shank = knee - ankle;
+  return std::atan2(glm::dot(shank, forward), glm::dot(shank, up)) - rest_lean_[side];
+}
+
+// The pelvis height at steady `time` on the leg of `side`, its foot pitched by `pitch`, its knee on
+// its stance curve.
+double Walk::leading_height(int side, double time, double pitch) const {
+  const Ground ground = ground_at(gait_.velocity * time);
+  const FootPhase phase = foot_phase(side, time);
+  const glm::dvec3 ankle = rolled_ankle(side, plant_of(side, phase.strike), pitch);
+  const glm::dquat pelvis = pelvis_turn(ground.heading, pelvic_rotation_at(time), pelvic_tilt_at(time));
+  return riding_height(side, ground.point + ground.left * lateral_at(time), pelvis, ankle,
+                       strides_[side].knee->at(phase.since_strike).x);
+}
+
+// The hip midpoint's height on the leg of `side` reaching `ankle` with its knee flexed by `flexion`
+// from rest, under the pelvis's ceiling: a smooth minimum of the two, so that beneath the ceiling
+// the knee flexes more.
+double Walk::riding_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
+                           double flexion) const {
+  const double height = reaching_height(side, hips, pelvis, ankle, knee_reach(side, flexion));
+  const double softness = pelvis_softness * skeleton_->body_height();
+  const double above = (height - pelvis_ceiling_) / softness;
+  return above < -40.0 ? height : height - softness * std::log1p(std::exp(above));
+}
+
+// The hip of `side` at steady `time`, the pelvis riding on the leading leg.
+glm::dvec3 Walk::steady_hip(int side, double time) const {
+  const int lead = leading_side(time);
+  const Ground ground = ground_at(gait_.velocity * time);
+  const double height = leading_height(lead, time, strides_[lead].pitch->at(foot_phase(lead, time).since_strike).x);
+  const glm::dquat pelvis = pelvis_turn(ground.heading, pelvic_rotation_at(time), pelvic_tilt_at(time));
+  return hip_of(side, ground.point + ground.left * lateral_at(time) + up * height, pelvis);
+}
+
+// Where and how the foot of `side` leaves the ground `at` seconds into a step that `body_at` poses,
+// the foot's heading `heading`: for the swings of starts, stops and gait changes.
+template <class BodyAt>
+Walk::FootMotion Walk::lift_off(BodyAt body_at, int side, double at, const glm::dquat& heading) const {
+  const auto ankle_angle = [&](double since) {
+    const Body body = body_at(since);
+    const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+    return shank_lean(side, hip_of(side, body.hips, pelvis), body.ankle[side], body.ground.forward) - body.pitch[side];
+  };
+  const double h = 1e-5 * gait_.step_time;
+  const Body lifting = body_at(at);
+  FootMotion motion;
+  motion.ankle = lifting.ankle[side];
+  motion.velocity = rate_before([&](double since) { return body_at(since).ankle[side]; }, at, h);
+  motion.heading = heading;
+  motion.pitch = lifting.pitch[side];
+  motion.ankle_angle = ankle_angle(at);
+  motion.ankle_rate = rate_before(ankle_angle, at, h);
+  return motion;
+}
+
+// The heel strike of `side` at steady time `strike`: the first cycle's, moved to its plant.
+Walk::FootMotion Walk::strike_at(int side, double strike) const {
+  const Plant plant = plant_of(side, strike);
+  FootMotion motion = strides_[side].strike;
+  motion.ankle = rolled_ankle(side, plant, -strike_pitch_);
+  motion.heading = plant.heading;
+  return motion;
+}
+
+// A steady stance foot at `time` and how it moves: where the swings leave and arrive.
+Walk::FootMotion Walk::stance_motion(int side, double time) const {
+  const FootPhase phase = foot_phase(side, time);
+  const Plant plant = plant_of(side, phase.strike);
+  const double pitch = strides_[side].pitch->at(phase.since_strike).x;
+  const bool ending = phase.since_strike > 0.5 * gait_.cycle_time;  // a toe-off: the rates from before it
+  const double pitch_rate = strides_[side].pitch->derivative(phase.since_strike - (ending ? 1e-9 * gait_.cycle_time : 0.0)).x;
+  const auto ankle_angle = [&](double at) {
+    const FootPhase then = foot_phase(side, at);
+    const Plant on = plant_of(side, then.strike);
+    const double rolled = strides_[side].pitch->at(then.since_strike).x;
+    return shank_lean(side, steady_hip(side, at), rolled_ankle(side, on, rolled), ground_at(gait_.velocity * at).forward) -
+           rolled;
+  };
+  FootMotion motion;
+  motion.ankle = rolled_ankle(side, plant, pitch);
+  motion.velocity = rolled_velocity(side, plant, pitch, pitch_rate);
+  motion.heading = plant.heading;
+  motion.pitch = pitch;
+  motion.ankle_angle = ankle_angle(time);
+  const double h = 1e-5 * gait_.step_time;
+  motion.ankle_rate = ending ? rate_before(ankle_angle, time, h) : rate_after(ankle_angle, time, h);
+  return motion;
+}
+
+// The swing's ankle `since_lift` seconds after the foot left `from`, landing as `to` on ground whose
+// flat ankle height is `base`: the profile stretched over this step's span.
+glm::dvec3 Walk::swing_ankle(const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
+                             double base) const {
   const double travelled = swing.distance->distance(since_lift);
   const CurvePoint<2> along = swing.path->at_length(std::min(travelled, swing.path->length()));
-  const double fraction = along.x / swing.span;
-  glm::dvec3 horizontal = (to - from) * fraction;
+  glm::dvec3 horizontal = (to.ankle - from.ankle) * (along.x / swing.span);
   horizontal.y = 0.0;
-  ankle = from + horizontal;
-  ankle.y = to.y + along.y;
-  orientation = glm::slerp(from_foot, to_foot, smoothstep(fraction / 0.4));  // flat again early in the swing
+  glm::dvec3 ankle = from.ankle + horizontal;
+  ankle.y = base + along.y;
+  return ankle;
 }
 
-double Walk::pelvis_height_at(double time) const {
-  const double cycle = gait_.cycle_time;
-  return pelvis_height_->at(time - cycle * std::floor(time / cycle)).x;
+// `ankle`, pulled towards `hip` where the leg would otherwise straighten past least_flexion_: a
+// smooth maximum of the knee's flexion and that least, so that a swinging leg keeps its knee's
+// plane (a straight leg has none).
+glm::dvec3 Walk::within_reach(int side, const glm::dvec3& hip, const glm::dvec3& ankle) const {
+  constexpr double softness = degrees(0.2);
+  const glm::dvec3 leg = ankle - hip;
+  const double length = glm::length(leg);
+  const double flexion = flexion_at_reach(thigh_[side], shank_[side], length) - rest_flexion_[side];
+  if (flexion - least_flexion_ > 30.0 * softness) return ankle;
+  const double kept = least_flexion_ + softness * std::log1p(std::exp((flexion - least_flexion_) / softness));
+  return hip + leg * (knee_reach(side, kept) / length);
+}
+
+// A foot on the ground: `plant` rolled by `pitch`.
+void Walk::place_rolled(int side, const Plant& plant, double pitch, Body& body) const {
+  body.ankle[side] = rolled_ankle(side, plant, pitch);
+  body.pitch[side] = pitch;
+  body.foot[side] = plant.heading * about_x(pitch);
+  body.contacts[side] = contact_of(pitch);
+}
+
+// A swinging foot's ankle, turning from its lift-off's heading to its landing's; its pitch follows
+// once the hip is known (pitch_swinging).
+void Walk::place_swinging(int side, const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
+                          double base, const glm::dvec3& forward, Body& body) const {
+  (void)forward;
+  body.ankle[side] = swing_ankle(swing, since_lift, from, to, base);
+  body.contacts[side] = {};
+  const double fraction = std::clamp(since_lift / swing.duration, 0.0, 1.0);
+  body.foot[side] = glm::slerp(from.heading, to.heading, smoothstep(fraction));
+}
+
+// `pitch`, or the nearest pitch that keeps the heel and the ball of a foot whose ankle is at
+// `height` on or above the ground.
+double Walk::clear_of_ground(int side, double height, double pitch) const {
+  const glm::dvec3 ankle_rest = skeleton_->rest_centres()[feet_[side].ankle];
+  for (const glm::dvec3* point : {&feet_[side].ball, &feet_[side].heel}) {
+    // The point's height above the ankle is p.y cos(pitch) - p.z sin(pitch) = r cos(pitch + phase):
+    // it must be no lower than at rest above the ground, which rules out a band of pitch + phase
+    // about pi (the point at its lowest, under the ankle).
+    const double r = std::hypot(point->y, point->z);
+    const double phase = std::atan2(point->z, point->y);
+    const double lowest = (ankle_rest.y + point->y) - height;
+    if (lowest >= r || lowest <= -r) continue;  // no pitch, or every pitch, clears
+    const double reach = std::acos(lowest / r);
+    const double turn = pitch + phase - 2.0 * pi * std::floor((pitch + phase) / (2.0 * pi));  // in [0, 2 pi)
+    if (turn <= reach || turn >= 2.0 * pi - reach) continue;
+    pitch += (turn - reach < 2.0 * pi - reach - turn ? reach : 2.0 * pi - reach) - turn;
+  }
+  return pitch;
+}
+
+// The swinging foot's pitch: the shank's lean less the swing's ankle dorsiflexion, plus
+// `correction`.
+void Walk::pitch_swinging(int side, const Swing& swing, double since_lift, const glm::dvec3& hip, const glm::dvec3& forward,
+                          Body& body, double correction) const {
+  const double since = std::clamp(since_lift, 0.0, swing.duration);
+  double pitch = shank_lean(side, hip, body.ankle[side], forward) - swing.ankle->at(since).x + correction;
+  // A foot that leaves or lands flat and at rest (from or to standing) stays flat until clear.
+  const double into = since / swing.duration;
+  if (swing.leaves_flat) pitch *= smoothstep(into / flat_ends);
+  if (swing.lands_flat) pitch *= smoothstep((1.0 - into) / flat_ends);
+  pitch = clear_of_ground(side, body.ankle[side].y, pitch);
+  body.pitch[side] = pitch;
+  body.foot[side] = body.foot[side] * about_x(pitch);
 }
 
 Walk::Body Walk::steady_body(double time) const {
@@ -565,95 +901,166 @@ Walk::Body Walk::steady_body(double time) const {
   body.ground = ground_at(gait_.velocity * time);
   body.rotation = pelvic_rotation_at(time);
   body.tilt = pelvic_tilt_at(time);
-  body.arm_swing = gait_.arm_swing * std::cos(2.0 * pi * time / gait_.cycle_time);
-  body.hips = body.ground.point + body.ground.left * lateral_at(time) + up * pelvis_height_at(time);
-  for (int side : {left, right}) place_foot(side, time, body.ankle[side], body.foot[side]);
+  body.arm_swing = arm_swing_at(time);
+  const glm::dvec3 hips = body.ground.point + body.ground.left * lateral_at(time);
+  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  const int lead = leading_side(time);
+  const int trail = 1 - lead;
+
+  const FootPhase leading = foot_phase(lead, time);
+  place_rolled(lead, plant_of(lead, leading.strike), strides_[lead].pitch->at(leading.since_strike).x, body);
+  double height = riding_height(lead, hips, pelvis, body.ankle[lead], strides_[lead].knee->at(leading.since_strike).x);
+  const double heel_off = strides_[lead].heel_off;
+  if (ground_path_ && leading.since_strike > heel_off) {
+    // On a curving path the heel's rise, fitted on the straight first cycle, leaves the pelvis a
+    // little off the height the other leg takes over at: the difference is eased in.
+    const double strike = leading.strike + gait_.step_time;
+    const double miss = leading_height(trail, strike, -strike_pitch_) - leading_height(lead, strike, strides_[lead].pitch->at(gait_.step_time).x);
+    height += miss * smoothstep((leading.since_strike - heel_off) / (gait_.step_time - heel_off));
+  }
+  body.hips = hips + up * height;
+
+  const FootPhase trailing = foot_phase(trail, time);
+  if (trailing.since_strike <= gait_.stance_time) {
+    place_rolled(trail, plant_of(trail, trailing.strike), strides_[trail].pitch->at(trailing.since_strike).x, body);
+  } else {
+    const Stride& stride = strides_[trail];
+    const Plant lifted = plant_of(trail, trailing.strike);
+    const Plant landing = plant_of(trail, trailing.strike + gait_.cycle_time);
+    FootMotion from = stride.toe_off;
+    from.ankle = rolled_ankle(trail, lifted, stride.toe_off.pitch);
+    from.heading = lifted.heading;
+    const FootMotion to = strike_at(trail, trailing.strike + gait_.cycle_time);
+    const double since_lift = trailing.since_strike - gait_.stance_time;
+    place_swinging(trail, stride.swing, since_lift, from, to, landing.ankle.y, body.ground.forward, body);
+    const glm::dvec3 hip = hip_of(trail, body.hips, pelvis);
+    body.ankle[trail] = within_reach(trail, hip, body.ankle[trail]);
+    double miss = 0.0;
+    if (ground_path_) {
+      // On a curving path the shank leans at lift-off and landing otherwise than on the first
+      // cycle's straight start: the pitch is eased into both ends.
+      const double lift_time = trailing.strike + gait_.stance_time;
+      const double land_time = trailing.strike + gait_.cycle_time;
+      const double lifting = shank_lean(trail, steady_hip(trail, lift_time), from.ankle, ground_at(gait_.velocity * lift_time).forward);
+      const double landing_lean = shank_lean(trail, steady_hip(trail, land_time), to.ankle, ground_at(gait_.velocity * land_time).forward);
+      const double arrival = smoothstep(since_lift / stride.swing.duration);
+      miss = (1.0 - arrival) * (from.ankle_angle - (lifting - from.pitch)) + arrival * (to.ankle_angle - (landing_lean - to.pitch));
+    }
+    pitch_swinging(trail, stride.swing, since_lift, hip, body.ground.forward, body, miss);
+  }
   return body;
 }
 
 // The first step: the hips speed up from rest, the determinants grow from nothing, the right foot
-// swings from standing to its first plant; the left foot is already where the walk has it.
+// swings from standing to its first heel strike; the left foot is already where the walk has it, its
+// heel rising towards the strike as in the walk.
 Walk::Body Walk::start_body(double time) const {
+  const ResolvedGait& gait = gait_;
   const double progress = std::clamp(time / start_duration_, 0.0, 1.0);
   const double steady = steady_time(start_duration_ * progress);
   const double weight = smoothstep(progress);
-  Body body = steady_body(steady);
+  Body body;
   body.ground = ground_at(distance_offset_ + start_travel_ * progress * progress);
-  body.rotation *= weight;
-  body.tilt *= weight;
-  body.arm_swing *= weight;
+  body.rotation = weight * pelvic_rotation_at(steady);
+  body.tilt = weight * pelvic_tilt_at(steady);
+  body.arm_swing = weight * arm_swing_at(steady);
   const glm::dvec3 hips = body.ground.point + body.ground.left * (weight * lateral_at(steady));
-  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
-  const double blended = standing_height_ + weight * (pelvis_height_at(steady) - standing_height_);
-  const double height = std::min(blended, reaching_height(left, hips, pelvis, body.ankle[left], reaching_knee_flexion_));
-  glm::dvec3 from;
-  glm::dquat from_foot;
-  const Ground standing = ground_at(distance_offset_);
-  from = standing.point + standing.left * foot_side_[right] + up * ankle_height_[right];
-  from_foot = about_y(standing.heading);
-  glm::dvec3 to;
-  glm::dquat to_foot;
-  planted_foot(right, gait_.step_time, 0.0, to, to_foot);
-  swing_foot(start_swing_, start_duration_ * progress, from, from_foot, to, to_foot, body.ankle[right], body.foot[right]);
-  body.hips = hips + up * std::min(height, reaching_height(right, hips, pelvis, body.ankle[right], reaching_knee_flexion_));
+  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+
+  const double since = foot_flat_ + progress * (gait.step_time - foot_flat_);  // along the left stance
+  place_rolled(left, plant_of(left, 0.0), strides_[left].pitch->at(since).x, body);
+  const double knee = terminal_knee + weight * (strides_[left].knee->at(since).x - terminal_knee);
+  double height = riding_height(left, hips, pelvis, body.ankle[left], knee);
+  if (start_swing_.path) {
+    place_swinging(right, start_swing_, start_duration_ * progress, start_stand_, strike_at(right, gait.step_time), start_stand_.ankle.y,
+                   body.ground.forward, body);
+    height = std::min(height, reaching_height(right, hips, pelvis, body.ankle[right], knee_reach(right, least_flexion_)));
+  } else {  // planning the start: standing
+    place_rolled(right, Plant{start_stand_.ankle, plant_of(left, 0.0).heading}, 0.0, body);
+  }
+  body.hips = hips + up * height;
+  if (start_swing_.path) {
+    pitch_swinging(right, start_swing_, start_duration_ * progress, hip_of(right, body.hips, pelvis), body.ground.forward,
+                   body);
+    if (glm::length(body.ankle[right] - start_stand_.ankle) < 1e-9 * skeleton_->body_height()) body.contacts[right] = {true, true};
+  }
   return body;
 }
 
-// The last step: the stopping foot stays flat, the other swings to beside it after its toe-off, the
-// hips slow to rest above the feet, the determinants fade away.
+// The last step: the stopping foot rolls flat and stays, the other swings to beside it after its
+// toe-off, the hips slow to rest above the feet, the determinants fade away.
 Walk::Body Walk::stop_body(double since_stop) const {
+  const ResolvedGait& gait = gait_;
   const double elapsed = std::clamp(since_stop, 0.0, stop_duration_);
   const double progress = elapsed / stop_duration_;
   const double weight = smoothstep(progress);
   const double steady = stop_strike_ + elapsed;
-  Body body = steady_body(steady);
-  const double travelled = gait_.velocity * (elapsed - 0.5 * elapsed * elapsed / stop_duration_);
-  body.ground = ground_at(gait_.velocity * stop_strike_ + travelled);
-  body.rotation *= 1.0 - weight;
-  body.tilt *= 1.0 - weight;
-  body.arm_swing *= 1.0 - weight;
+  Body body;
+  const double travelled = gait.velocity * (elapsed - 0.5 * elapsed * elapsed / stop_duration_);
+  body.ground = ground_at(gait.velocity * stop_strike_ + travelled);
+  body.rotation = (1.0 - weight) * pelvic_rotation_at(steady);
+  body.tilt = (1.0 - weight) * pelvic_tilt_at(steady);
+  body.arm_swing = (1.0 - weight) * arm_swing_at(steady);
+  const glm::dvec3 hips = body.ground.point + body.ground.left * ((1.0 - weight) * lateral_at(steady));
+  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+
   const int stopping = stop_side_;
   const int other = 1 - stopping;
-  planted_foot(stopping, stop_strike_, 0.0, body.ankle[stopping], body.foot[stopping]);
-  const glm::dvec3 hips = body.ground.point + body.ground.left * ((1.0 - weight) * lateral_at(steady));
-  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
-  double height = pelvis_height_at(steady) + weight * (standing_height_ - pelvis_height_at(steady));
-  height = std::min(height, reaching_height(stopping, hips, pelvis, body.ankle[stopping], reaching_knee_flexion_));
-  if (elapsed > gait_.double_support_time) {
-    glm::dvec3 from;
-    glm::dquat from_foot;
-    planted_foot(other, stop_strike_ - gait_.step_time, toe_off_rise_, from, from_foot);
-    glm::dvec3 to;
-    glm::dquat to_foot;
-    planted_foot(other, stop_strike_, 0.0, to, to_foot);  // beside the stopping foot
-    swing_foot(stop_swing_, elapsed - gait_.double_support_time, from, from_foot, to, to_foot, body.ankle[other],
-               body.foot[other]);
+  place_rolled(stopping, plant_of(stopping, stop_strike_), strides_[stopping].pitch->at(std::min(elapsed, foot_flat_)).x,
+               body);
+  const double walking_knee = strides_[stopping].knee->at(std::min(elapsed, gait.step_time)).x;
+  const double knee = walking_knee + weight * (terminal_knee - walking_knee);
+  double height = riding_height(stopping, hips, pelvis, body.ankle[stopping], knee);
+  const bool swinging = elapsed > gait.double_support_time && stop_swing_.path;
+  const double since_lift = elapsed - gait.double_support_time;
+  if (!swinging) {
+    place_rolled(other, plant_of(other, stop_strike_ - gait.step_time),
+                 strides_[other].pitch->at(gait.step_time + std::min(elapsed, gait.double_support_time)).x, body);
+  } else {
+    place_swinging(other, stop_swing_, since_lift, stop_lift_off_, stop_beside_, stop_beside_.ankle.y,
+                   body.ground.forward, body);
   }
-  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], reaching_knee_flexion_));
+  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, least_flexion_)));
   body.hips = hips + up * height;
+  if (swinging) {
+    pitch_swinging(other, stop_swing_, since_lift, hip_of(other, body.hips, pelvis), body.ground.forward, body);
+    if (glm::length(body.ankle[other] - stop_beside_.ankle) < 1e-9 * skeleton_->body_height()) body.contacts[other] = {true, true};
+  }
   return body;
 }
 
-void Walk::sample(double time, Pose& pose) const {
+void Walk::sample(double time, Pose& pose, FootContacts& contacts) const {
   if (!following_.empty() && time >= hand_over_begin_) {
     if (time < hand_over_begin_ + hand_over_duration_) {
-      pose_body(hand_over_body(time - hand_over_begin_), pose);
+      const Body body = hand_over_body(time - hand_over_begin_);
+      pose_body(body, pose);
+      contacts = body.contacts;
     } else {
-      following_.front().sample(time, pose);
+      following_.front().sample(time, pose, contacts);
     }
-  } else if (ends_.from_standing && time < start_duration_) {
-    pose_body(start_body(time), pose);
-  } else if (ends_.stop_after && time >= stop_begin_) {
-    pose_body(stop_body(time - stop_begin_), pose);
-  } else {
-    pose_body(steady_body(steady_time(time)), pose);
+    return;
   }
+  Body body;
+  if (ends_.from_standing && time < start_duration_) {
+    body = start_body(time);
+  } else if (ends_.stop_after && time >= stop_begin_) {
+    body = stop_body(time - stop_begin_);
+  } else {
+    body = steady_body(steady_time(time));
+  }
+  pose_body(body, pose);
+  contacts = body.contacts;
+}
+
+void Walk::sample(double time, Pose& pose) const {
+  FootContacts contacts;
+  sample(time, pose, contacts);
 }
 
 void Walk::pose_body(const Body& body, Pose& pose) const {
   std::fill(pose.local_rotations.begin(), pose.local_rotations.end(), glm::dquat(1.0, 0.0, 0.0, 0.0));
   const Skeleton& skeleton = *skeleton_;
-  const glm::dquat pelvis = about_y(body.ground.heading + body.rotation) * about_z(body.tilt);
+  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
   pose.root_translation = body.hips + pelvis * hips_to_root_ - skeleton.rest_centres()[root_];
   pose.local_rotations[root_] = pelvis;
 
@@ -674,7 +1081,6 @@ void Walk::pose_body(const Body& body, Pose& pose) const {
     legs_[side]->solve(goal, options, pose);
   }
 
-  // Each arm swings with the opposite leg: the left arm is back as the left heel strikes.
   for (int side : {left, right}) {
     if (shoulder_[side] < 0) continue;
     pose.local_rotations[shoulder_[side]] = about_x(side == left ? body.arm_swing : -body.arm_swing) * arm_hang_[side];

@@ -123,15 +123,18 @@ TEST_CASE("the gait determinants default to the thesis's and Saunders's values",
   CHECK(gait.pelvic_rotation == Approx(3.0 * std::numbers::pi / 180.0));
   CHECK(gait.pelvic_tilt == Approx(5.0 * std::numbers::pi / 180.0));
   CHECK(gait.lateral_displacement == Approx(0.0125 * human_height));
+  CHECK(gait.step_width == Approx(0.065 * human_height));  // 11 cm
   CHECK(gait.stance_knee_flexion == Approx(15.0 * std::numbers::pi / 180.0));
   CHECK(gait.arm_swing == Approx(15.0 * std::numbers::pi / 180.0));
 
   GaitParameters parameters;
   parameters.pelvic_rotation = 0.0;
   parameters.lateral_displacement = 0.03;
+  parameters.step_width = 0.2;
   const ResolvedGait custom = resolve(parameters);
   CHECK(custom.pelvic_rotation == 0.0);
   CHECK(custom.lateral_displacement == 0.03);
+  CHECK(custom.step_width == 0.2);
 }
 
 TEST_CASE("inconsistent velocity, step length and step frequency are refused", "[gait]") {
@@ -242,6 +245,10 @@ TEST_CASE("gait determinants out of range are refused", "[gait]") {
   SECTION("lateral displacement") {
     p.lateral_displacement = 0.1;
     CHECK(resolve_error(p).message == "lateral_displacement 0.1 is outside [0, 0.0875], 0.05 of body height 1.75");
+  }
+  SECTION("step width") {
+    p.step_width = 0.5;
+    CHECK(resolve_error(p).message == "step_width 0.5 is outside [0, 0.4375], 0.25 of body height 1.75");
   }
   CHECK(resolve_error(p).kind == GaitErrorKind::bad_determinant);
 }

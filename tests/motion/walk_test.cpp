@@ -1,17 +1,20 @@
 #include "strider/motion/walk.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <sstream>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "strider/motion/default_humanoid.h"
+#include "strider/motion/gait_analysis.h"
+#include "test_humanoids.h"
 
 using namespace strider::motion;
+using strider::motion::testing::long_legged;
+using strider::motion::testing::walking_humanoids;
 
 namespace {
 
@@ -38,97 +41,125 @@ int joint(const Skeleton& skeleton, std::string_view name) {
   return *index;
 }
 
-// A humanoid of other proportions than the Little's, in metres and H-Anim's frame: straight legs
-// at rest, a short trunk, narrow hips.
-SharedSkeleton long_legged() {
-  const auto node = [](std::string name, glm::dvec3 centre, std::vector<RawJoint> children = {}) {
-    RawJoint joint;
-    joint.name = std::move(name);
-    joint.centre = centre;
-    joint.children = std::move(children);
-    return joint;
-  };
-  const auto leg = [&](const std::string& side, double x) {
-    RawJoint knee = node(side + "knee", {x, 0.52, 0.0}, {node(side + "ankle", {x, 0.08, 0.0}, {node(side + "midtarsal", {x, 0.0, 0.16})})});
-    knee.limits[Axis::x] = AngleRange{0.0, 2.6};
-    return node(side + "hip", {x, 1.0, 0.0}, {knee});
-  };
-  RawHumanoid raw;
-  raw.name = "LongLegs";
-  raw.roots.push_back(node("HumanoidRoot", {0.0, 1.02, 0.0},
-                           {node("sacroiliac", {0.0, 1.0, 0.0}, {leg("l_", 0.09), leg("r_", -0.09)}),
-                            node("vl5", {0.0, 1.1, 0.0}, {node("vt6", {0.0, 1.3, 0.0}, {node("skullbase", {0.0, 1.6, 0.0})})})}));
-  auto built = Skeleton::build(raw);
-  REQUIRE(built.ok());
-  return std::make_shared<const Skeleton>(std::move(built).value());
+GaitAnalysis analysis_of(const Walk& walk) {
+  auto analysis = analyse_walk(walk);
+  REQUIRE(analysis.ok());
+  return std::move(analysis).value();
 }
 
-// Frames of a walk, with the world pose of each.
+// Frames of a walk: the pose, its forward kinematics, the contacts the walk reports and where the
+// feet's heels and balls are.
 struct Recording {
   std::vector<double> times;
   std::vector<Pose> poses;
   std::vector<WorldPose> worlds;
+  std::vector<FootContacts> contacts;
+  std::vector<std::array<ContactPoints, 2>> points;
 };
 
-Recording record(const Walk& walk, double from, double to) {
+Recording record(const Walk& walk, double from, double to, double rate = frame_rate) {
   const Skeleton& skeleton = walk.skeleton();
   Recording recording;
-  for (double time = from; time <= to; time += 1.0 / frame_rate) {
+  const auto frames = static_cast<std::size_t>(std::floor((to - from) * rate + 1e-9)) + 1;
+  for (std::size_t frame = 0; frame < frames; ++frame) {
+    const double time = from + static_cast<double>(frame) / rate;
     Pose pose(skeleton);
-    walk.sample(time, pose);
+    FootContacts contacts;
+    walk.sample(time, pose, contacts);
     WorldPose world(skeleton);
     forward_kinematics(skeleton, pose, world);
+    recording.points.push_back({contact_points(walk.foot(0), world), contact_points(walk.foot(1), world)});
     recording.times.push_back(time);
     recording.poses.push_back(std::move(pose));
     recording.worlds.push_back(std::move(world));
+    recording.contacts.push_back(contacts);
   }
   return recording;
 }
 
-// A foot is down while its toe is as low as it stands at rest and does not move.
-std::vector<bool> foot_down(const Recording& recording, const Skeleton& skeleton, int toe) {
-  const double tolerance = 1e-7 * skeleton.body_height();
-  const double standing = skeleton.rest_centres()[toe].y;
-  std::vector<bool> down(recording.times.size(), false);
-  for (std::size_t i = 1; i < down.size(); ++i) {
-    const glm::dvec3& now = recording.worlds[i].positions[toe];
-    const glm::dvec3& before = recording.worlds[i - 1].positions[toe];
-    down[i] = now.y < standing + tolerance && glm::length(now - before) < tolerance;
-  }
-  return down;
-}
+bool on_ground(const FootContact& contact) { return contact.heel || contact.ball; }
 
-// The furthest a toe moves while down.
-double slide(const Recording& recording, const Skeleton& skeleton, int toe) {
-  const auto down = foot_down(recording, skeleton, toe);
-  glm::dvec3 planted(0.0);
-  double furthest = 0.0;
-  for (std::size_t i = 1; i < down.size(); ++i) {
-    if (down[i] && !down[i - 1]) planted = recording.worlds[i - 1].positions[toe];
-    if (down[i]) furthest = std::max(furthest, glm::length(recording.worlds[i].positions[toe] - planted));
-  }
-  return furthest;
-}
-
-// The times at which a foot comes down.
-std::vector<double> strikes(const Recording& recording, const std::vector<bool>& down) {
+// The times at which a foot's heel strikes: its first contact after a swing.
+std::vector<double> strikes(const Recording& recording, int side) {
   std::vector<double> times;
-  for (std::size_t i = 2; i < down.size(); ++i) {
-    if (down[i] && !down[i - 1]) times.push_back(recording.times[i]);
+  for (std::size_t i = 1; i < recording.times.size(); ++i) {
+    if (on_ground(recording.contacts[i][side]) && !on_ground(recording.contacts[i - 1][side])) {
+      CHECK(recording.contacts[i][side].heel);
+      CHECK_FALSE(recording.contacts[i][side].ball);
+      times.push_back(recording.times[i]);
+    }
   }
   return times;
 }
 
-// The fastest any joint turns between two frames, rad/s.
+// A reported contact is where it says: a point down lies at its rest height above the ground and
+// does not move (by 0.05% of body height) until it lifts; no point is ever below the ground. A
+// foot goes heel, flat, ball, swing, and again.
+void check_contacts(const Walk& walk, const Recording& recording) {
+  const Skeleton& skeleton = walk.skeleton();
+  const double height = skeleton.body_height();
+  double deepest = 0.0;
+  double furthest = 0.0;
+  for (int side = 0; side < 2; ++side) {
+    const glm::dvec3 ankle = skeleton.rest_centres()[walk.foot(side).ankle];
+    const double rest[2] = {ankle.y + walk.foot(side).heel.y, ankle.y + walk.foot(side).ball.y};
+    glm::dvec3 planted[2]{};
+    for (std::size_t i = 0; i < recording.times.size(); ++i) {
+      const FootContact& contact = recording.contacts[i][side];
+      const glm::dvec3 points[2] = {recording.points[i][side].heel, recording.points[i][side].ball};
+      const bool down[2] = {contact.heel, contact.ball};
+      for (int point = 0; point < 2; ++point) {
+        deepest = std::max(deepest, rest[point] - points[point].y);
+        if (!down[point]) continue;
+        CHECK(points[point].y == Approx(rest[point]).margin(1e-9 * height));
+        const bool touched_down = i == 0 || !(point == 0 ? recording.contacts[i - 1][side].heel : recording.contacts[i - 1][side].ball);
+        if (touched_down) planted[point] = points[point];
+        furthest = std::max(furthest, glm::length(points[point] - planted[point]));
+      }
+      if (i > 0) {
+        const FootContact& before = recording.contacts[i - 1][side];
+        // From a swing only the heel lands; the ball leaves last.
+        if (!on_ground(before) && on_ground(contact)) CHECK(contact.heel);
+        if (on_ground(before) && !on_ground(contact)) CHECK(before.ball);
+      }
+    }
+  }
+  CHECK(deepest < 1e-9 * height);
+  CHECK(furthest < 0.0005 * height);
+}
+
+// Per frame, the fastest any joint turns, rad/s.
 double fastest_turn(const Recording& recording) {
   double fastest = 0.0;
+  const double rate = 1.0 / (recording.times[1] - recording.times[0]);
   for (std::size_t i = 1; i < recording.poses.size(); ++i) {
     for (std::size_t j = 0; j < recording.poses[i].local_rotations.size(); ++j) {
-      const double dot = std::abs(glm::dot(recording.poses[i - 1].local_rotations[j], recording.poses[i].local_rotations[j]));
-      fastest = std::max(fastest, 2.0 * std::acos(std::min(1.0, dot)) * frame_rate);
+      const glm::dquat turn = glm::conjugate(recording.poses[i - 1].local_rotations[j]) * recording.poses[i].local_rotations[j];
+      fastest = std::max(fastest, 2.0 * std::asin(std::min(1.0, glm::length(glm::dvec3(turn.x, turn.y, turn.z)))) * rate);
     }
   }
   return fastest;
+}
+
+// The largest change of any joint's angular velocity from one frame to the next, rad/s: at a high
+// frame rate this is small for motion continuous in rate, and stays at the size of the jump at a
+// kink, however fine the frames.
+double largest_rate_change(const Recording& recording) {
+  const double rate = 1.0 / (recording.times[1] - recording.times[0]);
+  const auto velocity = [&](std::size_t i, std::size_t j) {
+    glm::dquat turn = glm::conjugate(recording.poses[i - 1].local_rotations[j]) * recording.poses[i].local_rotations[j];
+    if (turn.w < 0.0) turn = -turn;
+    const glm::dvec3 axis(turn.x, turn.y, turn.z);
+    const double sine = glm::length(axis);
+    return sine < 1e-15 ? glm::dvec3(0.0) : axis * (2.0 * std::asin(std::min(1.0, sine)) / sine * rate);
+  };
+  double largest = 0.0;
+  for (std::size_t i = 2; i < recording.poses.size(); ++i) {
+    for (std::size_t j = 0; j < recording.poses[i].local_rotations.size(); ++j) {
+      largest = std::max(largest, glm::length(velocity(i, j) - velocity(i - 1, j)));
+    }
+  }
+  return largest;
 }
 
 // The number of frames in which some joint is outside its limits.
@@ -138,44 +169,206 @@ std::size_t frames_outside_limits(const Recording& recording, const Skeleton& sk
   }));
 }
 
-// Both toes planted without sliding, by 0.05% of body height.
-void check_no_slide(const Recording& recording, const Skeleton& skeleton) {
-  for (const char* toe : {"l_midtarsal", "r_midtarsal"}) {
-    CHECK(slide(recording, skeleton, joint(skeleton, toe)) < 0.0005 * skeleton.body_height());
-  }
-}
-
 double knee_flexion(const Skeleton& skeleton, const WorldPose& world, const std::string& side) {
   const glm::dvec3 thigh = world.positions[joint(skeleton, side + "knee")] - world.positions[joint(skeleton, side + "hip")];
   const glm::dvec3 shank = world.positions[joint(skeleton, side + "ankle")] - world.positions[joint(skeleton, side + "knee")];
   return std::atan2(glm::length(glm::cross(thigh, shank)), glm::dot(thigh, shank));
 }
 
+// Every check a walk of any kind must pass: contacts where they are said to be, no slide, no
+// ground penetration, joint limits kept, knees never hyperextended, no jumps.
+void check_walk(const Walk& walk, const Recording& recording) {
+  const Skeleton& skeleton = walk.skeleton();
+  check_contacts(walk, recording);
+  CHECK(frames_outside_limits(recording, skeleton) == 0);
+  double least_knee = pi;
+  for (const WorldPose& world : recording.worlds) {
+    for (const char* side : {"l_", "r_"}) least_knee = std::min(least_knee, knee_flexion(skeleton, world, side));
+  }
+  CHECK(least_knee > 1.4 * degree);
+  CHECK(fastest_turn(recording) < 25.0);  // rad/s: no jumps
+}
+
 }  // namespace
 
-TEST_CASE("a walk's measured step length, cadence and double support follow formulas 4.6-4.11", "[walk]") {
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+TEST_CASE("a walk's step length, cadence and double support, measured from its contacts, follow formulas 4.6-4.11", "[walk]") {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
+    for (double frequency : {90.0, 110.0, 130.0}) {
+      GaitParameters parameters;
+      parameters.step_frequency = frequency;
+      const ResolvedGait gait = gait_for(*skeleton, parameters);
+      const Walk walk = walk_of(skeleton, gait);
+      const Recording recording = record(walk, 0.5, 0.5 + 3.0 * gait.cycle_time);
+      INFO(skeleton->name() << " at " << frequency << " steps/min");
+      const auto left = strikes(recording, 0);
+      const auto right = strikes(recording, 1);
+      REQUIRE(left.size() >= 2);
+      REQUIRE(right.size() >= 2);
+      const double cycle = left[1] - left[0];
+      CHECK(cycle == Approx(gait.cycle_time).epsilon(0.01));
+      CHECK(120.0 / cycle == Approx(gait.step_frequency).epsilon(0.01));
+      const auto heel_at = [&](double time, int side) {
+        const auto i = static_cast<std::size_t>(std::lround((time - recording.times[0]) * frame_rate));
+        return side == 0 ? recording.points[i][0].heel : recording.points[i][1].heel;
+      };
+      const double step = heel_at(*std::upper_bound(right.begin(), right.end(), left[0]), 1).z - heel_at(left[0], 0).z;
+      CHECK(step == Approx(gait.step_length).epsilon(0.01));
+      std::size_t both = 0;
+      for (const FootContacts& contacts : recording.contacts) both += on_ground(contacts[0]) && on_ground(contacts[1]);
+      CHECK(static_cast<double>(both) / static_cast<double>(recording.contacts.size()) ==
+            Approx(gait.double_support_fraction).epsilon(0.01));
+      check_walk(walk, recording);
+    }
+  }
+}
+
+TEST_CASE("a stance rolls over the three rockers: heel strike toes up, foot flat, heel-off, toe-off", "[walk]") {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
     const ResolvedGait gait = gait_for(*skeleton);
     const Walk walk = walk_of(skeleton, gait);
-    const Recording recording = record(walk, 0.5, 0.5 + 3.0 * gait.cycle_time);
-    const auto left_down = foot_down(recording, *skeleton, joint(*skeleton, "l_midtarsal"));
-    const auto right_down = foot_down(recording, *skeleton, joint(*skeleton, "r_midtarsal"));
-    const auto left_strikes = strikes(recording, left_down);
-    const auto right_strikes = strikes(recording, right_down);
-    REQUIRE(left_strikes.size() >= 2);
-    REQUIRE(right_strikes.size() >= 2);
-    const double cycle = left_strikes[1] - left_strikes[0];
-    CHECK(cycle == Approx(gait.cycle_time).epsilon(0.01));
-    CHECK(120.0 / cycle == Approx(gait.step_frequency).epsilon(0.01));  // steps per minute
-    const auto toe_at = [&](double time, const char* name) {
-      const auto i = static_cast<std::size_t>(std::lround((time - recording.times[0]) * frame_rate));
-      return recording.worlds[i].positions[joint(*skeleton, name)];
+    const Recording recording = record(walk, 0.0, gait.cycle_time, 4000.0);
+    INFO(skeleton->name());
+    // The left heel strikes at time 0 with the foot pitched toes up, the ball in the air.
+    const glm::dvec3 sole = recording.points[0][0].ball - recording.points[0][0].heel;
+    const glm::dvec3 rest_sole = walk.foot(0).ball - walk.foot(0).heel;
+    const double pitch = std::atan2(sole.y, std::hypot(sole.x, sole.z)) - std::atan2(rest_sole.y, std::hypot(rest_sole.x, rest_sole.z));
+    CHECK(pitch / degree == Approx(19.0).margin(0.5));
+    CHECK(recording.contacts[0][0].heel);
+    CHECK_FALSE(recording.contacts[0][0].ball);
+    const auto first = [&](auto&& holds) {
+      for (std::size_t i = 0; i < recording.times.size(); ++i) {
+        if (holds(recording.contacts[i][0])) return recording.times[i] / gait.cycle_time;
+      }
+      return 1.0;
     };
-    const double step = std::abs(toe_at(right_strikes[0] + 0.01, "r_midtarsal").z - toe_at(left_strikes[0] + 0.01, "l_midtarsal").z);
-    CHECK(std::fmod(step, 2.0 * gait.step_length) == Approx(gait.step_length).epsilon(0.01));
-    std::size_t both = 0;
-    for (std::size_t i = 0; i < left_down.size(); ++i) both += left_down[i] && right_down[i];
-    CHECK(static_cast<double>(both) / static_cast<double>(left_down.size()) == Approx(gait.double_support_fraction).epsilon(0.01));
+    const double foot_flat = first([](const FootContact& c) { return c.heel && c.ball; });
+    const double heel_off = first([](const FootContact& c) { return !c.heel && c.ball; });
+    const double toe_off = first([](const FootContact& c) { return !c.heel && !c.ball; });
+    CHECK(foot_flat == Approx(0.098).margin(0.02));  // normal: 8-12% of the cycle
+    CHECK(heel_off > 0.25);                          // normal: 30-35%
+    CHECK(heel_off < 0.40);
+    CHECK(toe_off == Approx(gait.stance_time / gait.cycle_time).margin(0.001));
+    CHECK(walk.foot_flat_time() / gait.cycle_time == Approx(foot_flat).margin(0.001));
+    CHECK(walk.heel_off_time() / gait.cycle_time == Approx(heel_off).margin(0.001));
+  }
+}
+
+TEST_CASE("the feet's contact points are the skeleton's sites where it has them, else derived from the foot's joints", "[walk]") {
+  const FootPoints derived = walk_of(long_legged(), gait_for(*long_legged())).foot(0);
+  CHECK_FALSE(derived.heel_site.has_value());
+  CHECK_FALSE(derived.ball_site.has_value());
+  CHECK(derived.ball == glm::dvec3(0.0, -0.08, 0.16));  // the midtarsal joint, on the ground
+  CHECK(derived.heel.z == Approx(-heel_behind_ankle * 0.16));
+  CHECK(derived.heel.y == Approx(-0.08));
+
+  const SharedSkeleton with_sites = long_legged(true);
+  const Walk walk = walk_of(with_sites, gait_for(*with_sites));
+  const FootPoints& sited = walk.foot(1);
+  REQUIRE(sited.heel_site.has_value());
+  REQUIRE(sited.ball_site.has_value());
+  CHECK(with_sites->sites()[static_cast<std::size_t>(*sited.heel_site)].name == "r_calcaneus_posterior_pt");
+  CHECK(sited.heel.z == Approx(-0.07));
+  CHECK(sited.ball.z == Approx(0.14));  // between the first and fifth metatarsal heads
+  CHECK(sited.ball.x == Approx(0.0).margin(1e-12));
+  // The walk strikes on that heel: where the heel site is at the strike, it stays.
+  Pose pose(*with_sites);
+  WorldPose world(*with_sites);
+  walk.sample(0.0, pose);
+  forward_kinematics(*with_sites, pose, world);
+  const glm::dvec3 heel = site_position(*with_sites, world, *walk.foot(0).heel_site);
+  walk.sample(0.05, pose);
+  forward_kinematics(*with_sites, pose, world);
+  CHECK(glm::length(site_position(*with_sites, world, *walk.foot(0).heel_site) - heel) < 1e-9);
+  CHECK(heel.y == Approx(0.0).margin(1e-9));
+}
+
+TEST_CASE("every joint angle is continuous in rate through contact, foot flat, heel-off, toe-off and the swing", "[walk]") {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const Walk walk = walk_of(skeleton, gait);
+    INFO(skeleton->name());
+    // A whole cycle at 20000 frames/s: here the rate changes by some 0.07 rad/s from frame to frame
+    // at most; a kink of 0.1 rad/s (6 degrees/s) would show whole (a swing leaving 5% too fast does).
+    const Recording recording = record(walk, 0.0, gait.cycle_time, 20000.0);
+    CHECK(largest_rate_change(recording) < 0.1);
+  }
+}
+
+TEST_CASE("the knee is near straight at the strike and in terminal stance, flexes to stance_knee_flexion from rest in loading response", "[walk]") {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
+    for (double loading : {0.0, 15.0, 25.0}) {
+      GaitParameters parameters;
+      parameters.stance_knee_flexion = loading * degree;
+      const GaitAnalysis analysis = analysis_of(walk_of(skeleton, gait_for(*skeleton, parameters)));
+      INFO(skeleton->name() << " with stance_knee_flexion " << loading);
+      CHECK(analysis.knee_loading_peak == Approx(loading).margin(2.0));  // degrees from rest
+      CHECK(analysis.knee_at_contact < 5.0);
+      CHECK(analysis.knee_late_stance < 8.0);
+    }
+  }
+}
+
+TEST_CASE("the walk's figures are a human walk's on every humanoid the project ships or tests with", "[walk]") {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
+    const ResolvedGait gait = gait_for(*skeleton);
+    const GaitAnalysis analysis = analysis_of(walk_of(skeleton, gait));
+    INFO(skeleton->name());
+    // Against OpenSim's normal gait, from rest (the Little's knees rest bent 18 degrees).
+    CHECK(analysis.knee.r >= 0.9);
+    CHECK(analysis.knee.rms <= 8.0);
+    CHECK(analysis.hip.r >= 0.85);
+    CHECK(analysis.ankle.r >= 0.85);
+    for (const FootEvents& events : analysis.events) {
+      CHECK(events.heel_off >= 0.25);
+      CHECK(events.heel_off <= 0.40);
+      CHECK(events.toe_off == Approx(gait.stance_time / gait.cycle_time).margin(0.002));
+    }
+    CHECK(analysis.foot_pitch_at_contact >= 10.0);
+    CHECK(analysis.pelvis_vertical >= 0.02);
+    CHECK(analysis.pelvis_vertical <= 0.04);
+    CHECK(analysis.peak_joint_speed <= 600.0);  // degrees/s
+    CHECK(analysis.step_width == Approx(default_step_width_fraction).margin(0.002));
+    CHECK(analysis.knee_swing_peak == Approx(58.0).margin(2.0));
+    CHECK(analysis.knee_swing_peak_phase == Approx(0.74).margin(0.03));
+    CHECK(analysis.cadence == Approx(gait.step_frequency).epsilon(0.005));
+  }
+  // The Little's knee in late stance, as a reviewer measures it (the angle between thigh and
+  // shank, its rest bend included).
+  const SharedSkeleton little = little_humanoid();
+  const GaitAnalysis analysis = analysis_of(walk_of(little, gait_for(*little)));
+  const double rest_bend = std::acos(glm::dot(glm::normalize(little->rest_offsets()[joint(*little, "l_knee")]),
+                                              glm::normalize(little->rest_offsets()[joint(*little, "l_ankle")])));
+  CHECK(analysis.knee_late_stance + rest_bend / degree <= 25.0);
+}
+
+TEST_CASE("the pelvis rides 2-4% of body height at normal speeds, more with speed, never beyond 6%", "[walk]") {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
+    double previous = 0.0;
+    for (double frequency : {60.0, 80.0, 100.0, 110.0, 120.0, 140.0, 160.0, 175.0, 181.0}) {
+      GaitParameters parameters;
+      parameters.step_frequency = frequency;
+      const GaitAnalysis analysis = analysis_of(walk_of(skeleton, gait_for(*skeleton, parameters)));
+      INFO(skeleton->name() << " at " << frequency << " steps/min");
+      CHECK(analysis.pelvis_vertical <= 0.06);
+      if (frequency >= 100.0 && frequency <= 120.0) {
+        CHECK(analysis.pelvis_vertical >= 0.02);
+        CHECK(analysis.pelvis_vertical <= 0.04);
+      }
+      if (frequency >= 100.0) CHECK(analysis.pelvis_vertical >= previous - 0.001);
+      previous = analysis.pelvis_vertical;
+    }
+  }
+}
+
+TEST_CASE("the feet walk their step width apart, near the line of progression", "[walk]") {
+  const SharedSkeleton little = little_humanoid();
+  for (double width : {0.0, 0.04, 0.12}) {
+    GaitParameters parameters;
+    parameters.step_width = width * little->body_height();
+    const Walk walk = walk_of(little, gait_for(*little, parameters));
+    INFO("step width " << width);
+    CHECK(analysis_of(walk).step_width == Approx(width).margin(0.001));
+    check_walk(walk, record(walk, 0.0, walk.gait().cycle_time));
   }
 }
 
@@ -198,57 +391,24 @@ TEST_CASE("pelvic rotation and tilt swing by their parameters", "[walk]") {
   CHECK(tilt == Approx(6.0 * degree).margin(0.1 * degree));
 }
 
-TEST_CASE("a planted foot does not slide and no foot goes below the ground", "[walk]") {
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
-    const ResolvedGait gait = gait_for(*skeleton);
-    const Walk walk = walk_of(skeleton, gait);
-    const Recording recording = record(walk, 0.0, 2.0 * gait.cycle_time);
-    check_no_slide(recording, *skeleton);
-    for (const char* ankle : {"l_ankle", "r_ankle"}) {  // nor, while the foot is flat, its ankle
-      CHECK(slide(recording, *skeleton, joint(*skeleton, ankle)) < 0.0005 * skeleton->body_height());
-    }
-    double lowest = 0.0;  // the ground is y = 0
-    for (const WorldPose& world : recording.worlds) {
-      for (const char* name : {"l_ankle", "r_ankle", "l_midtarsal", "r_midtarsal"}) {
-        lowest = std::min(lowest, world.positions[joint(*skeleton, name)].y);
-      }
-    }
-    CHECK(lowest > -1e-9 * skeleton->body_height());
+TEST_CASE("the swing side's hip drops most just after the other foot's toe-off, level again by mid-stance", "[walk]") {
+  const ResolvedGait gait = gait_for(*little_humanoid());
+  const Walk walk = walk_of(little_humanoid(), gait);
+  Pose pose(*little_humanoid());
+  const auto tilt_at = [&](double phase) {
+    walk.sample(phase * gait.cycle_time, pose);
+    return euler_from_rotation(pose.local_rotations[0]).z;  // > 0: the left hip up, the right (swinging) down
+  };
+  double deepest = 0.0;
+  double deepest_at = 0.0;
+  for (int i = 0; i <= 100; ++i) {
+    const double phase = 0.5 * i / 100.0;
+    if (tilt_at(phase) > deepest) deepest = tilt_at(phase), deepest_at = phase;
   }
-}
-
-TEST_CASE("a walk keeps every joint limit, the knees never hyperextend, and joints turn at bounded speed", "[walk]") {
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
-    const ResolvedGait gait = gait_for(*skeleton);
-    const Walk walk = walk_of(skeleton, gait);
-    const Recording recording = record(walk, 0.0, 2.0 * gait.cycle_time);
-    CHECK(frames_outside_limits(recording, *skeleton) == 0);
-    for (const WorldPose& world : recording.worlds) {
-      for (const char* side : {"l_", "r_"}) CHECK(knee_flexion(*skeleton, world, side) > 0.0);
-    }
-    CHECK(fastest_turn(recording) < 25.0);  // rad/s: no jumps (a human knee peaks near 8; these long steps are quicker)
-  }
-}
-
-TEST_CASE("the knee flexes 50-70 degrees in swing and 10-25 degrees at loading response", "[walk]") {
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
-    const ResolvedGait gait = gait_for(*skeleton);
-    const Walk walk = walk_of(skeleton, gait);
-    const Recording recording = record(walk, 0.0, gait.cycle_time);
-    double swing_peak = 0.0;
-    double loading_peak = 0.0;
-    for (std::size_t i = 0; i < recording.times.size(); ++i) {
-      const double flexion = knee_flexion(*skeleton, recording.worlds[i], "l_");
-      const double phase = recording.times[i];  // the left heel strikes at 0
-      if (phase > gait.stance_time) swing_peak = std::max(swing_peak, flexion);
-      if (phase < 0.2 * gait.stance_time) loading_peak = std::max(loading_peak, flexion);
-    }
-    INFO(skeleton->name());
-    CHECK(swing_peak / degree >= 50.0);
-    CHECK(swing_peak / degree <= 70.0);
-    CHECK(loading_peak / degree >= 10.0);
-    CHECK(loading_peak / degree <= 25.0);
-  }
+  CHECK(deepest == Approx(gait.pelvic_tilt).margin(1e-3));
+  CHECK(deepest_at == Approx(gait.double_support_time / gait.cycle_time + 0.04).margin(0.01));  // normal: 16%
+  CHECK(std::abs(tilt_at(0.40)) < 1e-12);
+  CHECK(tilt_at(0.5 + deepest_at) == Approx(-deepest).margin(1e-9));  // and the left, swinging, in the other step
 }
 
 TEST_CASE("a walk's pose depends on the time alone", "[walk]") {
@@ -281,9 +441,7 @@ TEST_CASE("a walk along a curved path follows it, feet planted", "[walk]") {
     const CurvePoint<2> on_path = path.value().at_length(gait.velocity * recording.times[i]);
     CHECK(std::hypot(hips.x - on_path.x, hips.z - on_path.y) < 0.1 * height);
   }
-  check_no_slide(recording, *little);
-  CHECK(frames_outside_limits(recording, *little) == 0);  // turning as it goes, without a jump
-  CHECK(fastest_turn(recording) < 25.0);
+  check_walk(walk, recording);  // turning as it goes, without a jump
 }
 
 TEST_CASE("a walk along a path from elsewhere, in any heading, is the walk from the origin moved there", "[walk]") {
@@ -312,7 +470,7 @@ TEST_CASE("a walk along a path from elsewhere, in any heading, is the walk from 
   }
 }
 
-TEST_CASE("a walk needs legs", "[walk]") {
+TEST_CASE("a walk needs legs and feet", "[walk]") {
   RawHumanoid raw;
   raw.roots.push_back(RawJoint{});
   raw.roots[0].name = "HumanoidRoot";
@@ -321,10 +479,20 @@ TEST_CASE("a walk needs legs", "[walk]") {
   auto walk = Walk::build(std::make_shared<const Skeleton>(std::move(skeleton).value()), gait_for(*little_humanoid()));
   REQUIRE_FALSE(walk.ok());
   CHECK(walk.error() == "the walk needs legs: no joint \"l_hip\" in humanoid \"\"");
+
+  // Legs whose ankles have nothing below them and no sites: no ball to roll over.
+  RawHumanoid footless = long_legged()->to_raw();
+  for (RawJoint& leg : footless.roots[0].children[0].children) leg.children[0].children[0].children.clear();
+  auto built = Skeleton::build(footless);
+  REQUIRE(built.ok());
+  auto no_feet = Walk::build(std::make_shared<const Skeleton>(std::move(built).value()), gait_for(*long_legged()));
+  REQUIRE_FALSE(no_feet.ok());
+  CHECK(no_feet.error() ==
+        "the walk needs feet: the l_ankle of humanoid \"LongLegs\" has no joint below it and no site for the ball of the foot");
 }
 
 TEST_CASE("a walk from standing to standing starts and stops still, without jumps or slides", "[walk]") {
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
     const ResolvedGait gait = gait_for(*skeleton);
     WalkEnds ends;
     ends.from_standing = true;
@@ -337,33 +505,27 @@ TEST_CASE("a walk from standing to standing starts and stops still, without jump
     const Recording recording = record(walk, -0.2, stop + 0.3);
     INFO(skeleton->name());
 
-    // Standing before the start and after the stop: nothing moves.
-    const auto at = [&](double time) -> const WorldPose& {
-      return recording.worlds[static_cast<std::size_t>(std::lround((time + 0.2) * frame_rate))];
-    };
+    // Standing before the start and after the stop: nothing moves, both feet flat.
+    const auto at = [&](double time) { return static_cast<std::size_t>(std::lround((time + 0.2) * frame_rate)); };
     for (std::size_t j = 0; j < skeleton->joint_count(); ++j) {
-      CHECK(glm::length(at(-0.1).positions[j] - at(0.0).positions[j]) < 1e-12);
-      CHECK(glm::length(at(stop + 0.01).positions[j] - at(stop + 0.25).positions[j]) < 1e-12);
+      CHECK(glm::length(recording.worlds[at(-0.1)].positions[j] - recording.worlds[at(0.0)].positions[j]) < 1e-12);
+      CHECK(glm::length(recording.worlds[at(stop + 0.01)].positions[j] - recording.worlds[at(stop + 0.25)].positions[j]) < 1e-12);
     }
-    // The feet stand side by side at both ends.
     for (double time : {0.0, stop + 0.1}) {
-      const glm::dvec3 left_foot = at(time).positions[joint(*skeleton, "l_ankle")];
-      const glm::dvec3 right_foot = at(time).positions[joint(*skeleton, "r_ankle")];
-      CHECK(std::abs(left_foot.z - right_foot.z) < 1e-9);
+      for (int side = 0; side < 2; ++side) {
+        CHECK(recording.contacts[at(time)][side].heel);
+        CHECK(recording.contacts[at(time)][side].ball);
+      }
+      // The feet stand side by side.
+      const WorldPose& world = recording.worlds[at(time)];
+      CHECK(std::abs(world.positions[joint(*skeleton, "l_ankle")].z - world.positions[joint(*skeleton, "r_ankle")].z) < 1e-9);
     }
     // It got somewhere, and the hips come to rest above the feet.
-    const glm::dvec3 hips = at(stop + 0.1).positions[joint(*skeleton, "sacroiliac")];
+    const glm::dvec3 hips = recording.worlds[at(stop + 0.1)].positions[joint(*skeleton, "sacroiliac")];
     CHECK(hips.z > 2.0 * gait.step_length);
-    CHECK(std::abs(hips.z - at(stop + 0.1).positions[joint(*skeleton, "l_ankle")].z) < 0.05 * skeleton->body_height());
-
-    CHECK(frames_outside_limits(recording, *skeleton) == 0);
-    CHECK(fastest_turn(recording) < 25.0);
-    check_no_slide(recording, *skeleton);
-    double lowest = 0.0;
-    for (const WorldPose& world : recording.worlds) {
-      for (const char* name : {"l_midtarsal", "r_midtarsal"}) lowest = std::min(lowest, world.positions[joint(*skeleton, name)].y);
-    }
-    CHECK(lowest > -1e-9 * skeleton->body_height());
+    CHECK(std::abs(hips.z - recording.worlds[at(stop + 0.1)].positions[joint(*skeleton, "l_ankle")].z) <
+          0.05 * skeleton->body_height());
+    check_walk(walk, recording);
   }
 }
 
@@ -387,66 +549,8 @@ TEST_CASE("the hips start from rest and come to rest", "[walk]") {
   CHECK((root_at(steady + step) - root_at(steady)).z / step == Approx(gait.velocity).epsilon(0.2));
 }
 
-namespace {
-
-// The knee flexion of the normative gait table (OpenSim's normal_gait, degrees over one cycle from
-// the right heel strike): (fraction of the cycle, flexion in degrees).
-std::vector<std::pair<double, double>> normative_knee() {
-  std::ifstream file(STRIDER_TEST_DATA_DIR "/normal_gait.mot");
-  REQUIRE(file.good());
-  std::string line;
-  while (std::getline(file, line) && line.rfind("endheader", 0) != 0) {}
-  std::getline(file, line);  // column names: time, ..., knee_angle_r is the eighth
-  std::vector<std::pair<double, double>> knee;
-  while (std::getline(file, line)) {
-    std::istringstream fields(line);
-    std::vector<double> values;
-    for (double value = 0.0; fields >> value;) values.push_back(value);
-    if (values.size() >= 8) knee.emplace_back(values[0], -values[7]);  // OpenSim counts flexion negative
-  }
-  return knee;
-}
-
-}  // namespace
-
-TEST_CASE("the knee's swing and loading-response peaks follow the normative gait table", "[walk]") {
-  const auto table = normative_knee();
-  REQUIRE(table.size() == 51);
-  const auto peak_of = [](const auto& curve, double from, double to) {
-    std::pair<double, double> peak{0.0, -1e9};
-    for (const auto& [phase, flexion] : curve) {
-      if (phase >= from && phase <= to && flexion > peak.second) peak = {phase, flexion};
-    }
-    return peak;
-  };
-  const auto normal_swing = peak_of(table, 0.0, 1.0);
-  const auto normal_loading = peak_of(table, 0.0, 0.2);
-  CHECK(normal_swing.second == Approx(58.25));
-  CHECK(normal_loading.second == Approx(17.04));
-
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
-    const ResolvedGait gait = gait_for(*skeleton);
-    const Walk walk = walk_of(skeleton, gait);
-    std::vector<std::pair<double, double>> ours;  // from the left heel strike, as the table's from the right
-    Pose pose(*skeleton);
-    WorldPose world(*skeleton);
-    for (int i = 0; i <= 200; ++i) {
-      walk.sample(gait.cycle_time * i / 200.0, pose);
-      forward_kinematics(*skeleton, pose, world);
-      ours.emplace_back(i / 200.0, knee_flexion(*skeleton, world, "l_") / degree);
-    }
-    const auto swing = peak_of(ours, 0.0, 1.0);
-    const auto loading = peak_of(ours, 0.0, 0.2);
-    INFO(skeleton->name());
-    CHECK(std::abs(swing.second - normal_swing.second) < 8.0);
-    CHECK(std::abs(swing.first - normal_swing.first) < 0.1);
-    // The Little's knees cannot straighten past their rest bend of 18 degrees: more room here.
-    CHECK(std::abs(loading.second - normal_loading.second) < 10.0);
-  }
-}
-
 TEST_CASE("changing speed mid-walk blends over a step, without a jump or a slide", "[walk]") {
-  for (const SharedSkeleton& skeleton : {little_humanoid(), long_legged()}) {
+  for (const SharedSkeleton& skeleton : walking_humanoids()) {
     const ResolvedGait normal = gait_for(*skeleton);
     GaitParameters faster;
     faster.step_frequency = 130.0;
@@ -470,10 +574,7 @@ TEST_CASE("changing speed mid-walk blends over a step, without a jump or a slide
     CHECK(speed_between(0.8, 0.8 + normal.cycle_time) == Approx(normal.velocity).epsilon(0.01));
     CHECK(speed_between(3.0, 3.0 + changes[0].gait.cycle_time) == Approx(changes[0].gait.velocity).epsilon(0.01));
     CHECK(speed_between(5.2, 5.2 + changes[1].gait.cycle_time) == Approx(changes[1].gait.velocity).epsilon(0.01));
-
-    CHECK(frames_outside_limits(recording, *skeleton) == 0);
-    CHECK(fastest_turn(recording) < 25.0);
-    check_no_slide(recording, *skeleton);
+    check_walk(walk, recording);
   }
 }
 

@@ -43,6 +43,12 @@ inline constexpr double max_pelvic_tilt = degrees(15.0);
 // The pelvis travels some 4-5 cm side to side in normal walking, about +-2.2 cm for a 1.75 m adult.
 inline constexpr double default_lateral_displacement_fraction = 0.0125;  // of body height
 inline constexpr double max_lateral_displacement_fraction = 0.05;
+// Between the two feet's lines, ankle to ankle: some 8-12 cm for a 1.75 m adult, the feet close to
+// the line of progression although the hips are twice as far apart.
+inline constexpr double default_step_width_fraction = 0.065;  // of body height
+inline constexpr double max_step_width_fraction = 0.25;
+// The knee's loading-response peak, measured from the rest pose (from straight on a humanoid whose
+// knees straighten at rest; the Little's rest bent 18 degrees).
 inline constexpr double default_stance_knee_flexion = degrees(15.0);  // Saunders et al.: at foot flat
 inline constexpr double max_stance_knee_flexion = degrees(45.0);
 // Shoulder flexion-extension in normal walking spans some 30 degrees.
@@ -59,6 +65,7 @@ struct GaitParameters {
   double pelvic_rotation = default_pelvic_rotation;          // radians, in [0, max_pelvic_rotation]
   double pelvic_tilt = default_pelvic_tilt;                  // radians, in [0, max_pelvic_tilt]
   std::optional<double> lateral_displacement;                // model units; default fraction of body height
+  std::optional<double> step_width;                          // model units; default fraction of body height
   double stance_knee_flexion = default_stance_knee_flexion;  // radians, in [0, max_stance_knee_flexion]
   double arm_swing = default_arm_swing;                      // radians at the shoulder, in [0, max_arm_swing]
 };
@@ -78,6 +85,7 @@ struct ResolvedGait {
   double pelvic_rotation = 0.0;      // radians
   double pelvic_tilt = 0.0;          // radians
   double lateral_displacement = 0.0; // model units
+  double step_width = 0.0;           // model units, between the ankles' lines
   double stance_knee_flexion = 0.0;  // radians
   double arm_swing = 0.0;            // radians
 };

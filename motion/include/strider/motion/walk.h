@@ -1,27 +1,42 @@
 #pragma once
-// Procedural walking (thesis 4.2): from resolved locomotion parameters, the ankle and pelvis paths
-// of a walk, the gait determinants on the pelvis, legs solved by the SRS limb solver, arms swinging
+// Procedural walking (thesis 4.2): from resolved locomotion parameters, the feet and pelvis of a
+// walk, the gait determinants on the pelvis, legs solved by the SRS limb solver, arms swinging
 // against the legs and the spine turning against the pelvis.
 //
 // The walk starts with the left heel striking at time 0 and goes on at constant parameters along a
 // ground path (or straight ahead along +Z from the origin). The pose at a time is a function of the
 // humanoid, the parameters, the path and that time alone: frames may be taken at any time, in any
-// order, on any machine. Frames and units: skeleton.h; times in seconds.
+// order, on any machine. Frames and units: skeleton.h; times in seconds; phases are fractions of the
+// gait cycle from the foot's heel strike.
 //
-// Each foot lands flat, stays planted, then rolls over its toe (heel rise) until toe-off, and swings
-// to its next plant along a Cardinal-spline ankle path traversed by the double interpolant: an
-// ease-in, ease-out velocity curve integrated to a distance curve (thesis figures 4.8 and 4.9). The
-// pelvis height is a periodic Cardinal spline through heights at which the leading stance knee has
-// its flexion for heel strike, loading response and mid-stance (compass gait flattened by stance-leg
-// flexion) while the trailing leg still reaches its foot; on it ride the lateral displacement, pelvic
-// rotation and pelvic tilt.
+// A stance goes over Perry's three rockers (foot.h has the heel and ball points): the heel strikes
+// with the foot pitched toes-up and the foot rolls about the heel to flat (heel rocker, to foot
+// flat at 16% of the stance); the shank rolls over the flat foot (ankle rocker); from heel-off (52%
+// of the stance) the heel rises about the ball until toe-off (forefoot rocker). The swing carries
+// the ankle along a Cardinal-spline path, traversed by the double interpolant (thesis figures 4.8
+// and 4.9), from the toe-off ankle to the next heel strike, leaving and arriving at the speed and in
+// the direction of the rocker it joins, while the foot's pitch turns from its toe-off pitch to its
+// strike pitch; its lift is fitted so that the swing knee peaks at its normal flexion.
+//
+// The pelvis rides on the leading leg, the one whose heel struck last: its height is where that leg
+// reaches its foot with the knee at the stance flexion curve (flexing to `stance_knee_flexion` in
+// loading response, nearly straight in terminal stance). The trailing leg's heel rises (terminal
+// stance) at the rate that brings the pelvis, at the other heel's strike, to the height that leg
+// takes over at, in value and rate; in pre-swing the trailing heel rises as far as the leg needs to
+// reach its foot with the knee flexing towards toe-off. So every joint angle is continuous in value
+// and rate through contact, foot flat, heel-off, toe-off and the swing.
+//
+// Knee flexions here are measured from the rest pose: on a humanoid whose knees rest bent (the
+// Little's, 18 degrees) the curve has the shape it has from straight, offset by that bend.
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "strider/motion/curve.h"
+#include "strider/motion/foot.h"
 #include "strider/motion/gait_parameters.h"
 #include "strider/motion/limb_ik.h"
 #include "strider/motion/pose.h"
@@ -30,13 +45,6 @@
 #include "strider/motion/timed_curve.h"
 
 namespace strider::motion {
-
-// The knee flexions (radians, the angle between thigh and shank) the stance leg is given.
-struct StanceKnee {
-  double heel_strike = 0.0;
-  double loading_response = 0.0;
-  double mid_stance = 0.0;
-};
 
 // A new gait from a time on: it takes over at the next heel strike, blending over one step.
 struct GaitChange {
@@ -50,18 +58,28 @@ struct WalkEnds {
   std::optional<double> stop_after;  // s: stop with the first heel strike at or after this time, then stand
 };
 
+// Which of a foot's contact points are on the ground.
+struct FootContact {
+  bool heel = false;
+  bool ball = false;
+};
+using FootContacts = std::array<FootContact, 2>;  // left, right
+
 class Walk {
  public:
   // `ground_path` is a curve in the ground plane, its points (x, z) in the humanoid frame; the walk
   // follows it from its start, and straight on along its end tangent past its end. The humanoid
-  // needs H-Anim legs (l/r hip, knee, ankle) and a HumanoidRoot; arms and spine are used if present.
+  // needs H-Anim legs (l/r hip, knee, ankle, a joint or site for the ball of each foot) and a
+  // HumanoidRoot; arms and spine are used if present.
   static Result<Walk, std::string> build(SharedSkeleton skeleton, const ResolvedGait& gait,
                                          std::optional<Curve<2>> ground_path = std::nullopt, WalkEnds ends = {},
                                          std::span<const GaitChange> changes = {});
 
-  // Writes the pose at `time` (s) into `pose`, which must be sized for the skeleton. Allocates
-  // nothing. Without WalkEnds::from_standing the walk is under way at time 0 (the left heel strikes);
-  // with it the humanoid stands until 0 and has its first heel strike at start_duration().
+  // Writes the pose at `time` (s) into `pose`, which must be sized for the skeleton, and which of
+  // the feet's contact points are on the ground. Allocates nothing. Without WalkEnds::from_standing
+  // the walk is under way at time 0 (the left heel strikes); with it the humanoid stands until 0 and
+  // has its first heel strike at start_duration().
+  void sample(double time, Pose& pose, FootContacts& contacts) const;
   void sample(double time, Pose& pose) const;
 
   double start_duration() const { return start_duration_; }  // s; 0 unless from standing
@@ -74,19 +92,34 @@ class Walk {
   const ResolvedGait& gait() const { return gait_; }
   const Skeleton& skeleton() const { return *skeleton_; }
   const SharedSkeleton& shared_skeleton() const { return skeleton_; }
-  const StanceKnee& stance_knee() const { return stance_knee_; }
-  // The left ankle's highest rise above its plant in swing, model units.
-  double swing_lift() const { return swing_lift_[0]; }
+  // The heel and ball of each foot (0 left, 1 right).
+  const FootPoints& foot(int side) const { return feet_[side]; }
+  // The times of a stance's events after its heel strike, s (the left foot's; the right's are the
+  // same): foot flat, heel-off, and toe-off (the stance time).
+  double foot_flat_time() const { return foot_flat_; }
+  double heel_off_time() const { return strides_[0].heel_off; }
 
  private:
-  struct Side;  // one leg and its arm
   struct Ground {
     glm::dvec3 point{0.0};    // on the ground, y = 0
     glm::dvec3 forward{0.0, 0.0, 1.0};
     glm::dvec3 left{1.0, 0.0, 0.0};
     double heading = 0.0;     // radians about +Y from +Z
   };
-
+  // A foot flat on the ground: its ankle, and the turn of its heading.
+  struct Plant {
+    glm::dvec3 ankle{0.0};
+    glm::dquat heading{1.0, 0.0, 0.0, 0.0};
+  };
+  // A foot's place and how it moves, as a swing leaves or meets it.
+  struct FootMotion {
+    glm::dvec3 ankle{0.0};
+    glm::dvec3 velocity{0.0};      // model units/s
+    glm::dquat heading{1.0, 0.0, 0.0, 0.0};
+    double pitch = 0.0;            // radians about the foot's lateral axis, > 0 toes down, < 0 toes up
+    double ankle_angle = 0.0;      // dorsiflexion from rest: the shank's forward lean less the pitch, radians
+    double ankle_rate = 0.0;       // radians/s
+  };
   // Where the body is at one time: the hips, the pelvis's turns, the arm swing and both feet.
   struct Body {
     Ground ground;          // under the hips
@@ -96,110 +129,148 @@ class Walk {
     double arm_swing = 0.0;
     glm::dvec3 ankle[2]{};
     glm::dquat foot[2]{};
+    double pitch[2]{};
+    FootContacts contacts{};
   };
-  // A swing of one foot: its path, the distance along it over time, and its ends.
+  // A swing of one foot from one FootMotion to another: the ankle's path, in (forward from the
+  // start, rise above the landing's flat ankle), the distance along it over time, and the ankle's
+  // dorsiflexion, from which the foot's pitch follows the shank.
   struct Swing {
-    std::optional<Curve<2>> path;  // (forward from the start, rise above the landing), model units
+    std::optional<Curve<2>> path;
     std::optional<DistanceCurve> distance;
-    double span = 0.0;             // the path's forward extent
+    std::optional<TimedCurve<1>> ankle;
+    double span = 0.0;      // the path's forward extent
+    double lift = 0.0;      // its highest rise
+    double duration = 0.0;  // s
+    bool leaves_flat = false;  // from standing
+    bool lands_flat = false;   // to standing
+  };
+  // One side's steady stride: its stance knee, its foot's pitch over the stance, and its swing.
+  struct Stride {
+    std::optional<TimedCurve<1>> knee;   // flexion from rest, s from the heel strike to the other's
+    std::optional<TimedCurve<1>> pitch;  // s from the heel strike to toe-off
+    Swing swing;
+    double heel_off = 0.0;      // s after the strike
+    FootMotion toe_off;         // of the first cycle
+    FootMotion strike;          // the next heel strike's, of the first cycle
   };
 
   Walk() = default;
   static Result<Walk, std::string> build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
                                                 const std::optional<Curve<2>>& ground_path);
-  void plan_start();
+  std::optional<std::string> read_skeleton();
+  std::optional<std::string> plan_strides();
+  std::optional<std::string> plan_start();
   std::optional<std::string> plan_stop();
   std::optional<std::string> hand_over(double time, Walk next);
-  Body hand_over_body(double since) const;
-  static std::optional<std::string> build_swing_of(Swing& swing, double span, double rise, double lift, double duration,
-                                                   double fastest_at);
+  std::optional<std::string> fit_swing(int side);
+  static std::optional<std::string> build_swing(Swing& swing, const FootMotion& from, double base, const FootMotion& to,
+                                                double duration, double lift);
+
   double steady_time(double time) const;
   Body steady_body(double time) const;
   Body start_body(double time) const;
   Body stop_body(double since_stop) const;
+  double hand_over_progress(double since) const;
+  Body hand_over_body(double since) const;
   void pose_body(const Body& body, Pose& pose) const;
-  void swing_foot(const Swing& swing, double since_lift, const glm::dvec3& from, const glm::dquat& from_foot,
-                  const glm::dvec3& to, const glm::dquat& to_foot, glm::dvec3& ankle, glm::dquat& orientation) const;
-  double pelvis_height_at(double time) const;
-  std::optional<std::string> fit_pelvis_height(bool swing_legs_reach);
-  std::optional<std::string> build_swing(int side, double lift);
-  std::optional<std::string> fit_swing(int side);
-  Ground ground_at(double distance) const;
+
+  Ground ground_at(double steady_distance) const;
   double lateral_at(double time) const;
   double pelvic_rotation_at(double time) const;
   double pelvic_tilt_at(double time) const;
-  glm::dquat pelvis_orientation(double heading, double time) const;
-  glm::dvec3 hip_position(int side, double time) const;
-  double stance_hip_height(int side, double time, double knee_flexion) const;
-  double reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
-                         double knee_flexion) const;
-  double heel_rise(double since_strike) const;
-  void planted_foot(int side, double strike_time, double rise, glm::dvec3& ankle, glm::dquat& orientation) const;
+  double arm_swing_at(double time) const;
+  static glm::dquat pelvis_turn(double heading, double rotation, double tilt);
+  glm::dvec3 hip_of(int side, const glm::dvec3& hips, const glm::dquat& pelvis) const;
+
   struct FootPhase {
-    long cycle;           // of the side's gait cycles, from 0 at its first heel strike
-    double strike;        // the time of that cycle's heel strike
-    double since_strike;  // how long ago it was, ≥ 0
+    double strike;        // the steady time of the side's last heel strike
+    double since_strike;  // how long ago it was, >= 0
   };
   FootPhase foot_phase(int side, double time) const;
-  // The plants a swing goes between: lifting off (heel risen) from the strike at `strike`, landing
-  // flat a cycle later.
-  struct SwingPlants {
-    glm::dvec3 from;
-    glm::dquat from_foot;
-    glm::dvec3 to;
-    glm::dquat to_foot;
-  };
-  SwingPlants swing_plants(int side, double strike) const;
-  void place_foot(int side, double time, glm::dvec3& ankle, glm::dquat& orientation) const;
+  int leading_side(double time) const;
+  Plant plant_of(int side, double strike) const;
+  glm::dvec3 rolled_ankle(int side, const Plant& plant, double pitch) const;
+  glm::dvec3 rolled_velocity(int side, const Plant& plant, double pitch, double pitch_rate) const;
+  double knee_reach(int side, double flexion) const;
+  double reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
+                         double reach) const;
+  double riding_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
+                       double flexion) const;
+  double pitch_to_reach(int side, const Plant& plant, const glm::dvec3& hip, double reach) const;
+  double shank_lean(int side, const glm::dvec3& hip, const glm::dvec3& ankle, const glm::dvec3& forward) const;
+  double leading_height(int side, double time, double pitch) const;
+  glm::dvec3 steady_hip(int side, double time) const;
+  FootMotion stance_motion(int side, double time) const;
+  FootMotion strike_at(int side, double strike) const;
+  template <class BodyAt>
+  FootMotion lift_off(BodyAt body_at, int side, double at, const glm::dquat& heading) const;
+  glm::dvec3 swing_ankle(const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
+                         double base) const;
+  double clear_of_ground(int side, double height, double pitch) const;
+  glm::dvec3 within_reach(int side, const glm::dvec3& hip, const glm::dvec3& ankle) const;
+  void place_rolled(int side, const Plant& plant, double pitch, Body& body) const;
+  void place_swinging(int side, const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
+                      double base, const glm::dvec3& forward, Body& body) const;
+  void pitch_swinging(int side, const Swing& swing, double since_lift, const glm::dvec3& hip, const glm::dvec3& forward,
+                      Body& body, double correction = 0.0) const;
 
   SharedSkeleton skeleton_;
   ResolvedGait gait_;
   std::optional<Curve<2>> ground_path_;
-  Swing swing_[2];           // per side, from the toe-off ankle to the next plant
   WalkEnds ends_;
-  double start_duration_ = 0.0;
-  double start_travel_ = 0.0;   // how far the hips go during the first step
-  double distance_offset_ = 0.0;  // steady distance minus distance along the ground path
-  double standing_height_ = 0.0;  // of the hip midpoint when standing
-  Swing start_swing_;           // the right foot's first step, from standing
-  int stop_side_ = 0;           // the foot whose heel strike begins the stop
-  double stop_strike_ = 0.0;    // its steady time
-  double stop_begin_ = 0.0;     // the same, as a time of the walk
-  double stop_duration_ = 0.0;
-  Swing stop_swing_;            // the other foot, to beside it
-  double steady_shift_ = 0.0;   // steady time minus the walk's time
-  double steady_begin_ = 0.0;   // the steady time from which this gait walks
-  // A gait change: the walk in the next gait, and the step over which it takes over.
-  std::vector<Walk> following_;  // none or one
-  int hand_over_side_ = 0;       // the foot whose heel strike begins it
-  double hand_over_strike_ = 0.0;  // that strike, in this gait's steady time
-  double hand_over_next_strike_ = 0.0;  // and in the next's
-  double hand_over_begin_ = 0.0;   // s, walk time
-  double hand_over_duration_ = 0.0;
-  double hand_over_toe_off_ = 0.0;  // the fraction of the step at which the other foot lifts
-  Swing hand_over_swing_;
-  std::optional<TimedCurve<1>> pelvis_height_;   // hip midpoint height over one cycle
+
+  // The skeleton's legs, feet, arms and spine.
   std::optional<LimbChain> legs_[2];
-  StanceKnee stance_knee_;
-  double swing_lift_[2]{};
-  double plant_lead_ = 0.0;  // how far ahead of the hips a heel strikes, model units
-  double heel_off_ = 0.0;    // time after heel strike when the heel starts to rise, s
-  double toe_off_rise_ = 0.0;  // the foot's pitch about its toe at toe-off, radians
-  double reaching_knee_flexion_ = 0.0;  // the least knee flexion a leg keeps: a margin of reach
-  double swing_start_rise_[2]{};  // the toe-off ankle's height above the plant
-  int toe_[2]{-1, -1};
-  double thigh_[2]{};
-  double shank_[2]{};
+  FootPoints feet_[2];
   int root_ = 0;
   glm::dvec3 hips_to_root_{0.0};     // rest, humanoid frame
   glm::dvec3 hip_offset_[2]{};       // each hip from the hip midpoint, rest
-  double foot_side_[2]{};            // each ankle's rest x: its lateral offset from the path
-  double ankle_height_[2]{};         // each ankle's rest y: its height when planted
+  double thigh_[2]{};
+  double shank_[2]{};
+  double rest_flexion_[2]{};         // the angle between thigh and shank at rest, radians
+  double rest_lean_[2]{};            // the shank's forward lean at rest, radians
+  double least_flexion_ = 0.0;       // from rest: what every knee keeps, away from full extension
   int spine_[2]{-1, -1};             // vl5, vt6
   int shoulder_[2]{-1, -1};
   int elbow_[2]{-1, -1};
   glm::dquat arm_hang_[2]{};         // turns each rest upper arm to hang down
   glm::dquat elbow_bend_[2]{};       // each elbow's relaxed flexion
+
+  // The steady gait.
+  double foot_side_[2]{};       // each ankle's lateral offset from the path: half the step width
+  double plant_lead_ = 0.0;     // how far ahead of the hips a flat foot's ankle is at its heel strike
+  double foot_flat_ = 0.0;      // s after the heel strike
+  double strike_pitch_ = 0.0;   // radians toes up at the heel strike
+  double strike_pitch_rate_ = 0.0;  // radians/s towards flat
+  double pelvis_ceiling_ = 0.0;     // the highest the hip midpoint rises, model units
+  Stride strides_[2];
+
+  // Starts, stops and gait changes.
+  double start_duration_ = 0.0;
+  double start_travel_ = 0.0;     // how far the hips go during the first step
+  double distance_offset_ = 0.0;  // steady distance minus distance along the ground path
+  Swing start_swing_;             // the right foot's first step, from standing
+  FootMotion start_stand_;        // where it stands before
+  int stop_side_ = 0;             // the foot whose heel strike begins the stop
+  double stop_strike_ = 0.0;      // its steady time
+  double stop_begin_ = 0.0;       // the same, as a time of the walk
+  double stop_duration_ = 0.0;
+  Swing stop_swing_;              // the other foot, from its toe-off to beside it
+  FootMotion stop_lift_off_;
+  FootMotion stop_beside_;
+  double steady_shift_ = 0.0;     // steady time minus the walk's time
+  double steady_begin_ = 0.0;     // the steady time from which this gait walks
+  // A gait change: the walk in the next gait, and the step over which it takes over.
+  std::vector<Walk> following_;   // none or one
+  int hand_over_side_ = 0;        // the foot whose heel strike begins it
+  double hand_over_strike_ = 0.0;       // that strike, in this gait's steady time
+  double hand_over_next_strike_ = 0.0;  // and in the next's
+  double hand_over_begin_ = 0.0;  // s, walk time
+  double hand_over_duration_ = 0.0;
+  double hand_over_toe_off_ = 0.0;  // the fraction of the step at which the other foot lifts
+  Swing hand_over_swing_;
+  FootMotion hand_over_lift_off_;
 };
 
 }  // namespace strider::motion

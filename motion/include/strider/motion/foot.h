@@ -1,0 +1,56 @@
+#pragma once
+// Where a foot meets the ground. Frames and units: skeleton.h.
+//
+// A walking foot touches the ground at two points (Perry's rockers): the heel, which strikes first
+// and about which the foot rolls down flat (heel rocker), and the ball of the foot (the
+// metatarsophalangeal joints), about which the heel rises until toe-off (forefoot rocker). Both are
+// taken as offsets from the ankle's centre in the ankle's local frame, with the foot's own joints
+// at rest.
+//
+// From the skeleton's sites where it has them (a site on the ankle or a joint below it):
+//   heel: <side>calcaneus_posterior_pt (H-Anim 2.0), <side>calcaneous_posterior_pt or
+//         <side>calcaneous_post (earlier spellings), or <side>heel;
+//   ball: the midpoint of <side>metatarsal_phalanx_1_pt and <side>metatarsal_phalanx_5_pt, or one
+//         of them, or <side>ball.
+// Otherwise derived from the foot's joints:
+//   ball: the centre of the ankle's child joint (midtarsal or metatarsophalangeal), which rests on
+//         the ground in H-Anim's low levels of articulation;
+//   heel: on the sole (the ball's height), behind the ankle by heel_behind_ankle times the ankle's
+//         distance to the ball along the ground, in line with the ankle. For a human foot the ankle
+//         lies some 14 cm behind the ball and the back of the heel 5 cm behind the ankle.
+
+#include <optional>
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include "strider/motion/pose.h"
+#include "strider/motion/result.h"
+#include "strider/motion/skeleton.h"
+
+namespace strider::motion {
+
+inline constexpr double heel_behind_ankle = 0.35;  // of the ankle-to-ball distance along the ground
+
+enum class FootSide { left, right };
+
+struct FootPoints {
+  int ankle = 0;               // the ankle joint (ankle or talocrural)
+  glm::dvec3 heel{0.0};        // from the ankle's centre, ankle's local frame, model units
+  glm::dvec3 ball{0.0};
+  std::optional<int> heel_site;  // the sites they came from, or nothing where derived
+  std::optional<int> ball_site;
+};
+
+// The heel and ball of `foot` in the humanoid frame, for a pose whose forward kinematics `world` holds.
+struct ContactPoints {
+  glm::dvec3 heel{0.0};
+  glm::dvec3 ball{0.0};
+};
+ContactPoints contact_points(const FootPoints& foot, const WorldPose& world);
+
+// Errors: no ankle; no site for the ball and no joint below the ankle to derive it from; a ball not
+// ahead of the ankle (+Z); a heel not behind the ball.
+Result<FootPoints, std::string> foot_points(const Skeleton& skeleton, FootSide side);
+
+}  // namespace strider::motion
