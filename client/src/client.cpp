@@ -1,5 +1,6 @@
 #include "strider/client/client.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -57,7 +58,9 @@ Frame decode_binary(const std::string& bytes, FrameDecoding decoding) {
   if (bytes.size() < 32 || bytes.compare(0, 4, "STRF") != 0) throw ConnectionError("not a binary frame");
   std::size_t at = 4;
   if (read_at<std::uint16_t>(bytes, at) != 1) throw ConnectionError("a binary frame of an unknown layout version");
-  const bool positions = (read_at<std::uint16_t>(bytes, at) & 1u) != 0;
+  const auto flags = read_at<std::uint16_t>(bytes, at);
+  const bool positions = (flags & 1u) != 0;
+  const bool contacts = (flags & 2u) != 0;
   Frame frame;
   frame.stream = read_at<std::uint32_t>(bytes, at);
   const auto count = read_at<std::uint32_t>(bytes, at);
@@ -73,6 +76,12 @@ Frame decode_binary(const std::string& bytes, FrameDecoding decoding) {
     if (positions) {
       character.positions.resize(joints);
       for (Vec3& position : character.positions) position = read_vec3(bytes, at);
+    }
+    if (contacts) {
+      character.contacts.resize(4);
+      for (Contact& contact : character.contacts) contact.point = read_vec3(bytes, at);
+      const auto down = read_at<std::uint8_t>(bytes, at);
+      for (std::size_t i = 0; i < 4; ++i) character.contacts[i].down = (down >> i) & 1u;
     }
   }
   return frame;
@@ -138,6 +147,12 @@ Frame decode_json(const Json& event) {
     for (const Json& rotation : character.at("rotations")) pose.rotations.push_back(numbers_of<4>(rotation));
     if (const auto positions = character.find("positions"); positions != character.end()) {
       for (const Json& position : *positions) pose.positions.push_back(numbers_of<3>(position));
+    }
+    if (const auto contacts = character.find("contacts"); contacts != character.end()) {
+      const Json& down = contacts->at("down");
+      for (const char* name : {"l_heel", "l_ball", "r_heel", "r_ball"}) {
+        pose.contacts.push_back({numbers_of<3>(contacts->at(name)), std::find(down.begin(), down.end(), name) != down.end()});
+      }
     }
     frame.characters.push_back(std::move(pose));
   }

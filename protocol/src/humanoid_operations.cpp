@@ -11,6 +11,7 @@
 #include "fault.h"
 #include "motion_fields.h"
 #include "operations.h"
+#include "strider/motion/foot.h"
 #include "strider/motion/humanoid_xml.h"
 
 namespace strider::protocol {
@@ -73,6 +74,25 @@ Json chains_json(const SharedSkeleton& skeleton) {
     chains[name] = {names[c.root_joint()], names[c.middle_joint()], names[c.end_joint()]};
   }
   return chains;
+}
+
+// Where each foot touches the ground (foot.h), for the feet the skeleton has.
+Json feet_json(const Skeleton& skeleton) {
+  Json feet = Json::object();
+  const auto site_name = [&skeleton](const std::optional<int>& site) {
+    return site ? Json(skeleton.sites()[static_cast<std::size_t>(*site)].name) : Json(nullptr);
+  };
+  for (const auto& [name, side] : {std::pair{"left", motion::FootSide::left}, std::pair{"right", motion::FootSide::right}}) {
+    const auto foot = motion::foot_points(skeleton, side);
+    if (!foot) continue;
+    const motion::FootPoints& points = foot.value();
+    feet[name] = {{"ankle", skeleton.joint_names()[static_cast<std::size_t>(points.ankle)]},
+                  {"heel", json_of(points.heel)},
+                  {"ball", json_of(points.ball)},
+                  {"heel_site", site_name(points.heel_site)},
+                  {"ball_site", site_name(points.ball_site)}};
+  }
+  return feet;
 }
 
 // Equal strings, compared in a time that does not tell where they differ.
@@ -193,7 +213,8 @@ Json humanoid_describe(const Field& request, Context& context) {
           {"height", skeleton->body_height()},
           {"centre", json_of(skeleton->centre())},
           {"joints", joints_json(*skeleton)},
-          {"chains", chains_json(skeleton)}};
+          {"chains", chains_json(skeleton)},
+          {"feet", feet_json(*skeleton)}};
 }
 
 Json humanoid_load(const Field& request, Context& context) {

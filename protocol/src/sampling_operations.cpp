@@ -95,7 +95,9 @@ Json joints_json(const Skeleton& skeleton) {
   return names;
 }
 
-Json frames_json(const Skeleton& skeleton, std::span<const Pose> poses, const Times& times, bool with_positions) {
+// Frames as sample_frame; with positions, a walk's frames carry its feet's contacts too.
+Json frames_json(const Skeleton& skeleton, std::span<const Pose> poses, const Times& times, bool with_positions,
+                 const Walk* walk = nullptr, std::span<const motion::FootContacts> contacts = {}) {
   Json frames = Json::array();
   motion::WorldPose world(skeleton);
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -107,6 +109,7 @@ Json frames_json(const Skeleton& skeleton, std::span<const Pose> poses, const Ti
       Json positions = Json::array();
       for (const glm::dvec3& position : world.positions) positions.push_back(json_of(position));
       frame["positions"] = std::move(positions);
+      if (walk) frame["contacts"] = contacts_json(frame_contacts(*walk, world, contacts[i]));
     }
     frames.push_back(std::move(frame));
   }
@@ -122,10 +125,15 @@ Json gait_sample(const Field& request, Context& context) {
   const Times times = walk_times_of(fields, context.options.limits);
   const bool with_positions = fields.boolean_or("positions", false);
   const Walk walk = walk_of(skeleton, walk_spec_of(fields, *skeleton, context.options.limits), "$.gait");
-  const std::vector<Pose> poses = poses_of(walk, times);
+  std::vector<Pose> poses;
+  std::vector<motion::FootContacts> contacts(times.count);
+  poses.reserve(times.count);
+  for (std::size_t frame = 0; frame < times.count; ++frame) {
+    walk.sample(times.at(frame), poses.emplace_back(*skeleton), contacts[frame]);
+  }
   return {{"gait", gait_json(walk.gait())},
           {"joints", joints_json(*skeleton)},
-          {"frames", frames_json(*skeleton, poses, times, with_positions)}};
+          {"frames", frames_json(*skeleton, poses, times, with_positions, &walk, contacts)}};
 }
 
 Json motion_sample(const Field& request, Context& context) {

@@ -72,6 +72,8 @@ void append_rotation(std::string& out, const glm::dquat& q) { append_numbers<4>(
 constexpr char binary_magic[4] = {'S', 'T', 'R', 'F'};
 constexpr std::uint16_t binary_version = 1;
 constexpr std::uint16_t flag_positions = 1;
+constexpr std::uint16_t flag_contacts = 2;  // set with positions: a walk's frames carry its contacts
+constexpr std::size_t contact_bytes = 4 * 12 + 1;  // four points and which are down
 constexpr std::size_t binary_header_bytes = 32;
 constexpr std::size_t rotation_bytes = 6;
 constexpr double component_bound = 0.70710678118654752;  // the three smaller components of a unit quaternion
@@ -131,7 +133,8 @@ void WalkStream::characters_changed() {
   for (const Character& character : characters_) {
     const std::size_t joints = character.pose.local_rotations.size();
     json_bound_ += 64 + json_number_bound * (3 + 4 * joints + (positions_ ? 3 * joints : 0));
-    binary_size_ += 2 + 12 + rotation_bytes * joints + (positions_ ? 12 * joints : 0);
+    binary_size_ += 2 + 12 + rotation_bytes * joints + (positions_ ? 12 * joints + contact_bytes : 0);
+    if (positions_) json_bound_ += 128 + json_number_bound * 12;
   }
 }
 
@@ -145,7 +148,7 @@ void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string&
   const double time = time_of(frame);
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     if (sample_source_[c] != c) continue;
-    characters_[c].walk.sample(time, characters_[c].sampled);
+    characters_[c].walk.sample(time, characters_[c].sampled, characters_[c].contacts);
     encode_rotations(characters_[c]);
   }
   for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
@@ -215,6 +218,27 @@ void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& 
         append_vector(out, character.world.positions[j]);
       }
       out.push_back(']');
+      const FrameContacts contacts =
+          frame_contacts(character.walk, character.world, characters_[sample_source_[c]].contacts);
+      out.append(R"(,"contacts":{)");
+      for (std::size_t i = 0; i < contact_point_names.size(); ++i) {
+        out.push_back('"');
+        out.append(contact_point_names[i]);
+        out.append(R"(":)");
+        append_vector(out, contacts.points[i]);
+        out.push_back(',');
+      }
+      out.append(R"("down":[)");
+      bool first = true;
+      for (std::size_t i = 0; i < contact_point_names.size(); ++i) {
+        if (!contacts.down[i]) continue;
+        if (!first) out.push_back(',');
+        first = false;
+        out.push_back('"');
+        out.append(contact_point_names[i]);
+        out.push_back('"');
+      }
+      out.append("]}");
     }
     out.push_back('}');
   }
@@ -226,7 +250,7 @@ void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string
   char* at = out.data();
   at = std::copy(std::begin(binary_magic), std::end(binary_magic), at);
   at = put(at, binary_version);
-  at = put(at, positions_ ? flag_positions : std::uint16_t{0});
+  at = put(at, positions_ ? static_cast<std::uint16_t>(flag_positions | flag_contacts) : std::uint16_t{0});
   at = put(at, id);
   at = put(at, static_cast<std::uint32_t>(characters_.size()));
   at = put(at, frame);
@@ -240,6 +264,14 @@ void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string
     at = std::copy(rotations.begin(), rotations.end(), at);
     if (positions_) {
       for (const glm::dvec3& position : character.world.positions) at = put_vector(at, position);
+      const FrameContacts contacts =
+          frame_contacts(character.walk, character.world, characters_[sample_source_[c]].contacts);
+      std::uint8_t down = 0;
+      for (std::size_t i = 0; i < contacts.points.size(); ++i) {
+        at = put_vector(at, contacts.points[i]);
+        if (contacts.down[i]) down = static_cast<std::uint8_t>(down | (1u << i));
+      }
+      at = put(at, down);
     }
   }
 }

@@ -29,6 +29,7 @@ struct WalkStream::Character {
   WalkSpec spec;         // the walk is built from it, gait changes and all
   motion::Walk walk;
   motion::Pose sampled;  // the walk's pose, before it is placed
+  motion::FootContacts contacts;  // which of the feet's contact points are down, sampled with it
   // Of the first character of a walk: the frame's rotations of every joint but the root, encoded
   // once for every character of the walk (placing a walk turns its root only).
   std::string encoded_rotations;

@@ -14,8 +14,8 @@ std::string number_text(double value) { return Json(value).dump(); }
 
 motion::GaitParameters gait_parameters_of(const Field& field) {
   const Object fields = field.object({"velocity", "step_length", "step_frequency", "double_support_time",
-                                      "pelvic_rotation", "pelvic_tilt", "lateral_displacement", "stance_knee_flexion",
-                                      "arm_swing"});
+                                      "pelvic_rotation", "pelvic_tilt", "lateral_displacement", "step_width",
+                                      "stance_knee_flexion", "arm_swing"});
   const auto given = [&fields](std::string_view name) -> std::optional<double> {
     const auto value = fields.optional(name);
     return value ? std::optional(value->number()) : std::nullopt;
@@ -26,6 +26,7 @@ motion::GaitParameters gait_parameters_of(const Field& field) {
   gait.step_frequency = given("step_frequency");
   gait.double_support_time = given("double_support_time");
   gait.lateral_displacement = given("lateral_displacement");
+  gait.step_width = given("step_width");
   gait.pelvic_rotation = fields.number_or("pelvic_rotation", gait.pelvic_rotation);
   gait.pelvic_tilt = fields.number_or("pelvic_tilt", gait.pelvic_tilt);
   gait.stance_knee_flexion = fields.number_or("stance_knee_flexion", gait.stance_knee_flexion);
@@ -118,8 +119,34 @@ Json gait_json(const motion::ResolvedGait& gait) {
           {"pelvic_rotation", gait.pelvic_rotation},
           {"pelvic_tilt", gait.pelvic_tilt},
           {"lateral_displacement", gait.lateral_displacement},
+          {"step_width", gait.step_width},
           {"stance_knee_flexion", gait.stance_knee_flexion},
           {"arm_swing", gait.arm_swing}};
+}
+
+FrameContacts frame_contacts(const motion::Walk& walk, const motion::WorldPose& world,
+                             const motion::FootContacts& contacts) {
+  FrameContacts frame;
+  for (int side = 0; side < 2; ++side) {
+    const motion::ContactPoints points = motion::contact_points(walk.foot(side), world);
+    frame.points[2 * side] = points.heel;
+    frame.points[2 * side + 1] = points.ball;
+    frame.down[2 * side] = contacts[side].heel;
+    frame.down[2 * side + 1] = contacts[side].ball;
+  }
+  return frame;
+}
+
+Json contacts_json(const FrameContacts& contacts) {
+  Json json = Json::object();
+  Json down = Json::array();
+  for (std::size_t i = 0; i < contact_point_names.size(); ++i) {
+    const std::string name(contact_point_names[i]);
+    json[name] = json_of(contacts.points[i]);
+    if (contacts.down[i]) down.push_back(name);
+  }
+  json["down"] = std::move(down);
+  return json;
 }
 
 }  // namespace strider::protocol

@@ -2,7 +2,9 @@
 // Reading a walk from a request: its gait, how it begins and ends, its ground path and its gait
 // changes; shared by gait.sample, export.bvh and the streams.
 
+#include <array>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "fields.h"
@@ -38,5 +40,21 @@ WalkSpec walk_spec_of(const Object& fields, const motion::Skeleton& skeleton, co
 motion::Walk walk_of(const motion::SharedSkeleton& skeleton, const WalkSpec& spec, const std::string& path);
 
 Json gait_json(const motion::ResolvedGait& gait);
+
+// A walking frame's contact points, in the order frames carry them: left heel, left ball, right
+// heel, right ball (PROTOCOL.md, "Contacts").
+inline constexpr std::array<std::string_view, 4> contact_point_names = {"l_heel", "l_ball", "r_heel", "r_ball"};
+
+// The world positions of the contact points of `walk`'s feet in a pose whose forward kinematics
+// `world` holds, in contact_point_names' order, and whether each is on the ground.
+struct FrameContacts {
+  std::array<glm::dvec3, 4> points{};
+  std::array<bool, 4> down{};
+};
+FrameContacts frame_contacts(const motion::Walk& walk, const motion::WorldPose& world,
+                             const motion::FootContacts& contacts);
+
+// {"l_heel": [x, y, z], ..., "down": ["l_ball", ...]}
+Json contacts_json(const FrameContacts& contacts);
 
 }  // namespace strider::protocol

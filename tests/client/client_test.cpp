@@ -151,6 +151,16 @@ TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
         CHECK(std::abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]) == Approx(1.0).margin(1e-8));
         CHECK(other.characters[c].positions[j][0] == Approx(frame.characters[c].positions[j][0]).margin(1e-5));
       }
+      REQUIRE(frame.characters[c].contacts.size() == 4);
+      REQUIRE(other.characters[c].contacts.size() == 4);
+      for (std::size_t point = 0; point < 4; ++point) {
+        CHECK(other.characters[c].contacts[point].down == frame.characters[c].contacts[point].down);
+        CHECK(other.characters[c].contacts[point].point[2] == Approx(frame.characters[c].contacts[point].point[2]).margin(1e-5));
+      }
+      // A walk always has a foot down; the balls are the Little's midtarsal joints.
+      const auto& contacts = frame.characters[c].contacts;
+      CHECK((contacts[0].down || contacts[1].down || contacts[2].down || contacts[3].down));
+      CHECK(contacts[1].point[1] == Approx(frame.characters[c].positions[5][1]).margin(1e-6));
     }
   }
 }

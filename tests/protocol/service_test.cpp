@@ -157,6 +157,15 @@ TEST_CASE("humanoid.list and humanoid.describe show the Little humanoid", "[prot
   CHECK(chains.size() == 4);
   CHECK(chains.at("left_arm") == json::array({"l_shoulder", "l_elbow", "l_wrist"}));
   CHECK(chains.at("right_leg") == json::array({"r_hip", "r_knee", "r_ankle"}));
+  // The Little's feet have no sites: the ball is the midtarsal joint, the heel derived behind the ankle.
+  const json& left_foot = description.at("feet").at("left");
+  CHECK(left_foot.at("ankle") == "l_ankle");
+  CHECK(left_foot.at("heel_site").is_null());
+  CHECK(left_foot.at("ball_site").is_null());
+  check_near(left_foot.at("ball"), little.rest_centres()[*little.find_joint("l_midtarsal")] -
+                                       little.rest_centres()[*little.find_joint("l_ankle")], 1e-15);
+  CHECK(left_foot.at("heel")[2].get<double>() < 0.0);
+  CHECK(description.at("feet").at("right").at("ankle") == "r_ankle");
 }
 
 TEST_CASE("humanoid.load of XML text, then describe and unload", "[protocol]") {
@@ -465,7 +474,8 @@ TEST_CASE("gait.sample gives floor((to - from) * fps) + 1 frames at their times"
   CHECK(gait.at("step_frequency") == 100.0);
   CHECK(gait.at("cycle_time").get<double>() == Approx(1.2));
   CHECK(gait.at("step_time").get<double>() == Approx(0.6));
-  CHECK(gait.size() == 14);
+  CHECK(gait.size() == 15);
+  CHECK(gait.at("step_width").get<double>() == Approx(0.065 * little_humanoid()->body_height()));
   CHECK(result.at("joints").size() == 25);
   CHECK(result.at("joints")[0] == "HumanoidRoot");
   const json& frames = result.at("frames");
@@ -475,9 +485,23 @@ TEST_CASE("gait.sample gives floor((to - from) * fps) + 1 frames at their times"
     CHECK(frames[i].at("root").size() == 3);
     CHECK(frames[i].at("rotations").size() == 25);
     CHECK(frames[i].at("positions").size() == 25);
+    // The balls are the midtarsal joints; the heels lie behind the ankles, on the sole.
+    const json& contacts = frames[i].at("contacts");
+    CHECK(contacts.at("l_ball") == frames[i].at("positions")[5]);
+    CHECK(contacts.at("r_ball") == frames[i].at("positions")[9]);
+    for (const char* point : {"l_heel", "r_heel"}) CHECK(contacts.at(point).size() == 3);
+    for (const json& name : contacts.at("down")) {
+      CHECK(contacts.at(name.get<std::string>())[1].get<double>() < 1e-3);  // on the ground (rest heights 0 and 0.0005)
+    }
   }
   CHECK(frames[30].at("time").get<double>() == Approx(1.5));
   CHECK_FALSE(result_of(service, walk_request("gait.sample")).at("frames")[0].contains("positions"));
+  CHECK_FALSE(result_of(service, walk_request("gait.sample")).at("frames")[0].contains("contacts"));
+  // At time 0 the left heel strikes, toes up, while the right foot pushes off from its ball.
+  json from_strike = walk_request("gait.sample");
+  from_strike["positions"] = true;
+  from_strike["to"] = 0;
+  CHECK(result_of(service, from_strike).at("frames")[0].at("contacts").at("down") == json::array({"l_heel", "r_ball"}));
 }
 
 TEST_CASE("gait.sample rejects bad gaits, times and rates", "[protocol]") {

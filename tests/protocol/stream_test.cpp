@@ -1,5 +1,6 @@
 // gait.stream, stream.update and stream.stop through the service, with a stand-in for the
 // connection that keeps the streams; and the JSON and binary frame encodings.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -175,10 +176,10 @@ TEST_CASE("binary frames carry the JSON frame's values, rotations within their q
   const json text = json::parse(host.frame(7, 41));
   const std::string binary = host.frame(8, 41);
 
-  REQUIRE(binary.size() == 32 + 2 * (2 + 12 + 25 * 6 + 25 * 12));
+  REQUIRE(binary.size() == 32 + 2 * (2 + 12 + 25 * 6 + 25 * 12 + 4 * 12 + 1));
   CHECK(binary.substr(0, 4) == "STRF");
   CHECK(read_at<std::uint16_t>(binary, 4) == 1);
-  CHECK(read_at<std::uint16_t>(binary, 6) == 1);  // positions
+  CHECK(read_at<std::uint16_t>(binary, 6) == 3);  // positions and contacts
   CHECK(read_at<std::uint32_t>(binary, 8) == 8);
   CHECK(read_at<std::uint32_t>(binary, 12) == 2);
   CHECK(read_at<std::uint64_t>(binary, 16) == 41);
@@ -201,6 +202,19 @@ TEST_CASE("binary frames carry the JSON frame's values, rotations within their q
         CHECK(read_at<float>(binary, at) == Approx(character.at("positions")[joint][axis].get<double>()).margin(1e-5));
       }
     }
+    const json& contacts = character.at("contacts");
+    std::uint8_t down = 0;
+    int bit = 0;
+    for (const char* point : {"l_heel", "l_ball", "r_heel", "r_ball"}) {
+      for (int axis = 0; axis < 3; ++axis, at += 4) {
+        CHECK(read_at<float>(binary, at) == Approx(contacts.at(point)[axis].get<double>()).margin(1e-5));
+      }
+      const json& named = contacts.at("down");
+      if (std::find(named.begin(), named.end(), point) != named.end()) down = static_cast<std::uint8_t>(down | (1u << bit));
+      ++bit;
+    }
+    CHECK(read_at<std::uint8_t>(binary, at) == down);
+    at += 1;
   }
   CHECK(at == binary.size());
 }

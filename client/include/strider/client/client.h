@@ -71,11 +71,19 @@ struct IkSolution {
   std::vector<std::array<double, 2>> feasible_arcs;  // swivel intervals, radians
 };
 
+// Where a walking character's foot touches the ground: one of its heel and ball points.
+struct Contact {
+  Vec3 point{};       // world
+  bool down = false;  // on the ground
+};
+
 // One character's pose in a stream frame.
 struct CharacterPose {
   Vec3 root{};                  // root translation from its rest centre
   std::vector<Quat> rotations;  // local, in the humanoid's joint order
   std::vector<Vec3> positions;  // world, when the stream has positions
+  // With positions: left heel, left ball, right heel, right ball.
+  std::vector<Contact> contacts;
 };
 
 struct Frame {
