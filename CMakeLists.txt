@@ -18,6 +18,7 @@ find_package(tinyxml2 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(motion)
+add_subdirectory(report)
 add_subdirectory(documents)
 add_subdirectory(protocol)
 add_subdirectory(server)

@@ -18,10 +18,12 @@
 #include "strider/documents/motion_document.h"
 #include "strider/motion/bvh.h"
 #include "strider/motion/default_humanoid.h"
+#include "strider/motion/gait_analysis.h"
 #include "strider/motion/humanoid_xml.h"
 #include "strider/motion/keyframed_motion.h"
 #include "strider/motion/pose.h"
 #include "strider/motion/walk.h"
+#include "strider/report/gait_report.h"
 
 namespace {
 
@@ -34,6 +36,7 @@ commands:
   fk [FILE]     print the world position and orientation of every joint of a pose, as JSON
   walk [FILE]   generate a walk and print its frames as JSON, or write them as BVH
   motion FILE   sample a motion document and print its frames as JSON, or write them as BVH
+  gait-report [FILE]  measure a walk against the normal gait and write the gait report page
 
 Without FILE the embedded default humanoid (the thesis's "Little", models/little.xml) is used.
 "strider <command> --help" describes each command.
@@ -97,6 +100,28 @@ motion options:
                      options apply to it
   --fps F            frames per second, default 60, at most 1000
   --bvh OUT          write the frames as BVH to OUT instead of printing JSON
+)";
+
+constexpr const char* gait_report_help = R"(usage: strider gait-report [FILE] [file frame options] [gait options] --out FILE.html
+
+Measures a straight walk of the humanoid as a biomechanics reviewer would (from its joints' world
+positions and its feet's contacts, over one gait cycle from the left heel strike) against OpenSim's
+normal gait, prints the figures, and writes the gait report page to --out: hip, knee and ankle
+angles over the cycle beside the normal curves, the foot contact diagram, the pelvis's excursions
+and the table of figures. The page is self-contained HTML with SVG charts.
+
+gait options (any consistent subset; formulas 4.6-4.11 derive the rest; none: 110 steps/min):
+  --speed V                  walking speed, model units/s
+  --step-length L            step length, model units
+  --cadence F                step frequency, steps/min (at most 182)
+  --double-support S         double support time, s (default formula 4.11)
+  --pelvic-rotation DEG      degrees (default 3)
+  --pelvic-tilt DEG          degrees (default 5)
+  --lateral-displacement D   model units (default 0.0125 of body height)
+  --step-width W             model units (default 0.065 of body height)
+  --stance-knee-flexion DEG  the knee's loading-response peak from the rest pose, degrees (default 15)
+  --arm-swing DEG            degrees (default 15)
+  --out FILE                 where to write the page (required)
 )";
 
 constexpr double max_motion_seconds = 3600.0;
@@ -386,6 +411,58 @@ int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
   return write_frames(*skeleton, frames, fps, args, header);
 }
 
+int run_gait_report(const SharedSkeleton& skeleton, const Arguments& args) {
+  GaitParameters parameters;
+  std::optional<std::string> out;
+  for (const auto& [name, text] : args.options) {
+    if (name == "--out") {
+      out = text;
+      continue;
+    }
+    const double value = parse_list(text, 1, name)[0];
+    if (name == "--speed") parameters.velocity = value;
+    if (name == "--step-length") parameters.step_length = value;
+    if (name == "--cadence") parameters.step_frequency = value;
+    if (name == "--double-support") parameters.double_support_time = value;
+    if (name == "--pelvic-rotation") parameters.pelvic_rotation = degrees(value);
+    if (name == "--pelvic-tilt") parameters.pelvic_tilt = degrees(value);
+    if (name == "--lateral-displacement") parameters.lateral_displacement = value;
+    if (name == "--step-width") parameters.step_width = value;
+    if (name == "--stance-knee-flexion") parameters.stance_knee_flexion = degrees(value);
+    if (name == "--arm-swing") parameters.arm_swing = degrees(value);
+  }
+  if (!out) throw UsageError{"gait-report: missing --out FILE"};
+  auto gait = resolve_gait(parameters, skeleton->body_height());
+  if (!gait) throw UsageError{gait.error().message};
+  auto walk = Walk::build(skeleton, gait.value());
+  if (!walk) {
+    std::cerr << "strider: " << walk.error() << "\n";
+    return 1;
+  }
+  auto analysis = analyse_walk(walk.value());
+  if (!analysis) {
+    std::cerr << "strider: " << analysis.error() << "\n";
+    return 1;
+  }
+  const GaitAnalysis& a = analysis.value();
+  std::printf("humanoid %s: %.1f steps/min, step %.4f units, %.4f units/s, double support %.1f%%\n", skeleton->name().c_str(),
+              a.cadence, a.step_length, a.velocity, 100.0 * a.double_support);
+  std::printf("heel-off %.1f%%, toe-off %.1f%%, foot pitch at contact %.1f deg, pelvis vertical %.2f%%, step width %.2f%%\n",
+              100.0 * a.events[0].heel_off, 100.0 * a.events[0].toe_off, a.foot_pitch_at_contact, 100.0 * a.pelvis_vertical,
+              100.0 * a.step_width);
+  std::printf("against the normal gait: hip r %.3f RMS %.1f deg, knee r %.3f RMS %.1f deg, ankle r %.3f RMS %.1f deg\n",
+              a.hip.r, a.hip.rms, a.knee.r, a.knee.rms, a.ankle.r, a.ankle.rms);
+  std::printf("peak joint speed %.0f deg/s (%s)\n", a.peak_joint_speed, a.fastest_joint.c_str());
+  std::ofstream file(*out, std::ios::binary);
+  file << strider::report::gait_report_html({skeleton->name(), skeleton->body_height(), gait.value(), a});
+  if (!file) {
+    std::cerr << "strider: cannot write " << *out << "\n";
+    return 1;
+  }
+  std::printf("wrote %s\n", out->c_str());
+  return 0;
+}
+
 int run_motion(const Arguments& args) {
   if (!args.file) throw UsageError{"motion: missing FILE"};
   const double fps = option_value(args, "--fps", 60.0);
@@ -463,6 +540,17 @@ int run(int argc, char** argv) {
     }
     const auto skeleton = load(args);
     return skeleton ? run_walk(*skeleton, args) : 1;
+  }
+  if (command == "gait-report") {
+    const Arguments args = parse_arguments(rest, {"--speed", "--step-length", "--cadence", "--double-support",
+                                                  "--pelvic-rotation", "--pelvic-tilt", "--lateral-displacement",
+                                                  "--step-width", "--stance-knee-flexion", "--arm-swing", "--out"});
+    if (args.help) {
+      std::cout << gait_report_help << frame_help;
+      return 0;
+    }
+    const auto skeleton = load(args);
+    return skeleton ? run_gait_report(*skeleton, args) : 1;
   }
   if (command == "motion") {
     const Arguments args = parse_arguments(rest, {"--humanoid", "--fps", "--bvh"});

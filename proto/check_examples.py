@@ -38,7 +38,7 @@ SPEC = PROTO / "PROTOCOL.md"
 SCHEMAS = PROTO / "schemas"
 OPS = [
     "server.info", "humanoid.list", "humanoid.describe", "humanoid.load", "humanoid.unload",
-    "pose.fk", "ik.solve", "gait.sample", "motion.sample", "export.bvh", "gait.stream", "stream.update",
+    "pose.fk", "ik.solve", "gait.sample", "gait.report", "motion.sample", "export.bvh", "gait.stream", "stream.update",
     "stream.stop",
 ]
 EVENTS = {"frame": "stream.frame.json", "closed": "stream.closed.json"}

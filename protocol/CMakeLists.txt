@@ -7,6 +7,7 @@ add_library(strider_protocol
   src/humanoid_registry.cpp
   src/kinematics_operations.cpp
   src/motion_fields.cpp
+  src/report_operations.cpp
   src/request_text.cpp
   src/sampling_operations.cpp
   src/service.cpp
@@ -19,6 +20,6 @@ target_compile_features(strider_protocol PUBLIC cxx_std_20)
 target_include_directories(strider_protocol PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
 target_link_libraries(strider_protocol
   PUBLIC strider::motion
-  PRIVATE strider::documents nlohmann_json::nlohmann_json strider::warnings)
+  PRIVATE strider::documents strider::report nlohmann_json::nlohmann_json strider::warnings)
 target_compile_definitions(strider_protocol PRIVATE STRIDER_VERSION="${PROJECT_VERSION}")
 set_target_properties(strider_protocol PROPERTIES OUTPUT_NAME strider_protocol POSITION_INDEPENDENT_CODE ON)

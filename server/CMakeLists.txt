@@ -3,6 +3,7 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 
 add_executable(striderd
+  src/gait_report_page.cpp
   src/main.cpp
   src/metrics.cpp
   src/server.cpp

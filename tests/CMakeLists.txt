@@ -25,6 +25,10 @@ target_compile_definitions(motion_tests PRIVATE
   STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 catch_discover_tests(motion_tests)
 
+add_executable(report_tests report/gait_report_test.cpp)
+target_link_libraries(report_tests PRIVATE strider_test_main strider::report strider::warnings)
+catch_discover_tests(report_tests)
+
 add_executable(document_tests documents/motion_document_test.cpp)
 target_link_libraries(document_tests PRIVATE strider_test_main strider::documents nlohmann_json::nlohmann_json strider::warnings)
 target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

@@ -32,6 +32,7 @@ Json humanoid_unload(const Field& request, Context& context);
 Json pose_fk(const Field& request, Context& context);
 Json ik_solve(const Field& request, Context& context);
 Json gait_sample(const Field& request, Context& context);
+Json gait_report(const Field& request, Context& context);
 Json motion_sample(const Field& request, Context& context);
 Json export_bvh(const Field& request, Context& context);
 Json gait_stream(const Field& request, Context& context);

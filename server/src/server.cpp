@@ -13,6 +13,7 @@
 #include <boost/beast.hpp>
 #include <nlohmann/json.hpp>
 
+#include "gait_report_page.h"
 #include "session.h"
 #include "state.h"
 #include "strider/motion/humanoid_xml.h"
@@ -74,6 +75,27 @@ http::response<http::string_body> route(State& state, const http::request<http::
   return response;
 }
 
+// The gait report page, built in a turn of the long-work gate (it builds and samples a walk).
+awaitable<http::response<http::string_body>> gait_report(State& state, const http::request<http::string_body>& request) {
+  const std::string_view target = request.target();
+  const std::size_t question = target.find('?');
+  const std::string query(question == std::string_view::npos ? std::string_view() : target.substr(question + 1));
+  std::string reply;
+  {
+    const WorkGate::Turn turn = co_await state.long_work->enter();
+    reply = state.answer(gait_report_request(query, "Little"), nullptr);
+  }
+  const Page page = gait_report_page(reply);
+  http::response<http::string_body> response{static_cast<http::status>(page.status), request.version()};
+  response.set(http::field::server, "striderd");
+  response.set(http::field::content_type, page.content_type);
+  response.set(http::field::cache_control, "no-cache");
+  response.keep_alive(request.keep_alive());
+  response.body() = page.body;
+  response.prepare_payload();
+  co_return response;
+}
+
 awaitable<void> http_session(std::shared_ptr<State> state, tcp::socket socket) {
   beast::tcp_stream stream(std::move(socket));
   beast::flat_buffer buffer;
@@ -97,7 +119,13 @@ awaitable<void> http_session(std::shared_ptr<State> state, tcp::socket socket) {
       co_await serve_websocket(state, std::move(stream), std::move(request));
       co_return;
     }
-    const http::response<http::string_body> response = route(*state, request);
+    http::response<http::string_body> response;
+    const std::string_view target = request.target();
+    if (target.substr(0, target.find('?')) == "/gait-report") {
+      response = co_await gait_report(*state, request);
+    } else {
+      response = route(*state, request);
+    }
     co_await http::async_write(stream, response, with_error(ec));
     if (ec || !response.keep_alive()) break;
   }

@@ -31,7 +31,7 @@ Run strider(const std::string& arguments) {
 }  // namespace
 
 TEST_CASE("strider --help and every subcommand's --help succeed") {
-  for (const char* arguments : {"--help", "info --help", "fk --help", "walk --help"}) {
+  for (const char* arguments : {"--help", "info --help", "fk --help", "walk --help", "gait-report --help"}) {
     const Run run = strider(arguments);
     CHECK(run.exit_code == 0);
     CHECK_THAT(run.output, Contains("usage: strider"));
@@ -208,4 +208,30 @@ TEST_CASE("strider walk can start from standing and stop") {
   CHECK(frames[29]["root_translation"] == frames[30]["root_translation"]);  // and at the end
   CHECK(frames[30]["root_translation"][2].get<double>() > 5.0);
   CHECK(strider("walk --json --bvh x.bvh").exit_code == 2);
+}
+
+TEST_CASE("strider gait-report prints the walk's figures and writes the report page") {
+  const std::string out = "gait-report-test.html";
+  std::remove(out.c_str());
+  const Run run = strider("gait-report --cadence 100 --stance-knee-flexion 20 --out " + out);
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.output, Contains("humanoid Little: 100.0 steps/min"));
+  CHECK_THAT(run.output, Contains("against the normal gait: hip r 0."));
+  CHECK_THAT(run.output, Contains("wrote " + out));
+  std::FILE* file = std::fopen(out.c_str(), "rb");
+  REQUIRE(file != nullptr);
+  std::string page;
+  std::array<char, 4096> buffer{};
+  while (const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), file)) page.append(buffer.data(), n);
+  std::fclose(file);
+  CHECK_THAT(page, Contains("<title>Gait report: Little</title>"));
+  CHECK_THAT(page, Contains("asked 20.0"));  // the loading-response peak asked for
+  std::remove(out.c_str());
+
+  const Run no_out = strider("gait-report");
+  CHECK(no_out.exit_code == 2);
+  CHECK_THAT(no_out.output, Contains("gait-report: missing --out FILE"));
+  const Run too_fast = strider("gait-report --cadence 200 --out x.html");
+  CHECK(too_fast.exit_code == 2);
+  CHECK_THAT(too_fast.output, Contains("above the maximum of 182 steps/min"));
 }

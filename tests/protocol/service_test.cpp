@@ -763,3 +763,26 @@ TEST_CASE("many threads may call handle at once", "[protocol]") {
   CHECK(failures == 0);
   CHECK(result_of(service, {{"op", "server.info"}}).at("humanoids") == json::array({"Little"}));
 }
+
+TEST_CASE("gait.report measures a walk against the normal gait, and draws its page when asked", "[protocol]") {
+  Service service;
+  json request = {{"op", "gait.report"}, {"humanoid", "Little"}, {"gait", {{"step_frequency", 100}}}};
+  const json result = result_of(service, request);
+  CHECK(result.at("gait").at("step_frequency") == 100.0);
+  const json& figures = result.at("figures");
+  CHECK(figures.at("cadence").get<double>() == Approx(100.0).epsilon(0.002));
+  CHECK(figures.at("knee").at("r").get<double>() > 0.8);
+  CHECK(figures.at("left").at("toe_off").get<double>() ==
+        Approx(result.at("gait").at("stance_time").get<double>() / result.at("gait").at("cycle_time").get<double>()).margin(0.002));
+  CHECK(figures.at("fastest_joint").is_string());
+  CHECK_FALSE(result.contains("html"));
+  request["html"] = true;
+  const std::string page = result_of(service, request).at("html").get<std::string>();
+  CHECK(page.rfind("<!doctype html>", 0) == 0);
+  CHECK(page.find("<table id=\"figures\">") != std::string::npos);
+
+  check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Nobody"}}), "not_found");
+  check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Little"}, {"gait", {{"step_frequency", 300}}}}),
+              "bad_request", "$.gait");
+  check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Little"}, {"html", 1}}), "bad_request", "$.html");
+}

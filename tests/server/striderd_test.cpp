@@ -303,6 +303,22 @@ TEST_CASE("striderd serves liveness, readiness and metrics", "[server]") {
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_long_requests_waiting 0"));
 }
 
+TEST_CASE("striderd serves the gait report page, its walk from the query string", "[server]") {
+  Daemon daemon;
+  // The gait report page, from the query string's humanoid and gait.
+  const auto report = get(daemon.http_port(), "/gait-report?humanoid=Little&step_frequency=100&stance_knee_flexion=0.3");
+  CHECK(report.result() == http::status::ok);
+  CHECK(report[http::field::content_type] == "text/html; charset=utf-8");
+  CHECK(report.body().find("<title>Gait report: Little</title>") != std::string::npos);
+  CHECK(report.body().find("id=\"knee\"") != std::string::npos);
+  const auto refused = get(daemon.http_port(), "/gait-report?step_frequency=fast");
+  CHECK(refused.result() == http::status::bad_request);
+  CHECK(refused.body() == "bad_request: expected a number, got the string \"fast\" (at $.gait.step_frequency)\n");
+  const auto nobody = get(daemon.http_port(), "/gait-report?humanoid=No%20body");
+  CHECK(nobody.result() == http::status::not_found);
+  CHECK(nobody.body() == "not_found: no humanoid named \"No body\"\n");
+}
+
 TEST_CASE("many concurrent clients get their own correct answers", "[server]") {
   Daemon daemon;
   std::vector<std::thread> clients;
@@ -424,6 +440,7 @@ TEST_CASE("every operation answers over TCP and WebSocket, and each fault has it
     ok({{"id", 8}, {"op", "gait.sample"}, {"humanoid", "Little"}, {"to", 0.2}, {"fps", 10}, {"positions", true}});
     ok({{"id", 9}, {"op", "motion.sample"}, {"humanoid", "Little"}, {"motion", wave}, {"fps", 4}});
     ok({{"id", 10}, {"op", "export.bvh"}, {"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}});
+    ok({{"id", 15}, {"op", "gait.report"}, {"humanoid", "Little"}});
     const json started = ok({{"id", 11}, {"op", "gait.stream"}, {"fps", 30}, {"characters", little_walkers(2)}});
     ok({{"id", 12}, {"op", "stream.update"}, {"stream", started["stream"]}, {"gait", {{"velocity", 4}}}});
     ok({{"id", 13}, {"op", "stream.stop"}, {"stream", started["stream"]}});
