@@ -1,14 +1,17 @@
 // Drives the web viewer in headless Chromium (playwright-core, Debian's chromium):
 //   node viewer_test.cjs STRIDERD WEB_ROOT SCREENSHOT
 // Serves WEB_ROOT from a striderd on free ports. The page connects, frames arrive and animate a
-// canvas that is not blank, gait sliders change the walk, a gait the server refuses is reported
-// and changes nothing, a click places a hand goal that ik.solve answers on every frame, and when
-// the server restarts the page resumes the walk at the next frame. Saves a screenshot; exits
-// non-zero on the first failure.
+// canvas that is not blank, the feet's contacts go heel, flat, ball, swing, gait sliders change the
+// walk (the speed slider up to its end), a change the server refuses is told in words and changes
+// nothing, the gait report the viewer links to opens with its charts, a click places a hand goal
+// that ik.solve answers on every frame, and when the server restarts the page resumes the walk at
+// the next frame. Saves screenshots of the viewer and the report; exits non-zero on the first
+// failure.
 const { spawn } = require('node:child_process');
 const { chromium } = require('playwright-core');
 
 const [striderd, webRoot, screenshotPath] = process.argv.slice(2);
+const maxGaitChanges = 3;  // so that the test reaches the limit, a refusal a user can meet
 const browserFlags = [
   '--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
   '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader',
@@ -52,7 +55,8 @@ async function setSlider(page, name, value) {
 
 // Starts striderd (on a free HTTP port, or on `httpPort`) and resolves once it listens.
 function startStriderd(httpPort = 0) {
-  const args = ['--port', '0', '--http-port', String(httpPort), '--log-level', 'error', '--web-root', webRoot];
+  const args = ['--port', '0', '--http-port', String(httpPort), '--log-level', 'error', '--web-root', webRoot,
+    '--max-gait-changes', String(maxGaitChanges)];
   const server = spawn(striderd, args, { stdio: ['ignore', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {
     let output = '';
@@ -95,31 +99,72 @@ async function main() {
     const after = await page.evaluate(canvasColour);
     check(after.digest !== before.digest, 'the figure moves between renders');
 
+    await page.waitForFunction(() => window.strider.footStates.length >= 5, null, { timeout: 10000 });
+    const footStates = await page.evaluate(() => window.strider.footStates.join(' '));
+    check(/l_heel l_heel\+l_ball l_ball swing/.test(footStates),
+      `the frames' contacts roll the left foot heel, flat, ball, swing (${footStates})`);
+
     const sliders = await page.evaluate(() => [...document.querySelectorAll('input[data-gait]')].map((input) => input.dataset.gait));
-    for (const name of ['velocity', 'step_length', 'pelvic_rotation', 'pelvic_tilt', 'lateral_displacement']) {
+    for (const name of ['velocity', 'step_length', 'step_width', 'pelvic_rotation', 'pelvic_tilt', 'lateral_displacement']) {
       check(sliders.includes(name), `the gait panel has a ${name} slider`);
     }
+    const sliderValue = (name) => page.evaluate((n) => Number(document.querySelector(`input[data-gait="${n}"]`).value), name);
 
-    const speed = await page.evaluate(() => Number(document.querySelector('input[data-gait="velocity"]').value));
-    await setSlider(page, 'velocity', (speed * 1.3).toFixed(2));
-    await page.waitForFunction(() => window.strider.updates >= 1, null, { timeout: 5000 });
-    check(true, `a speed change is taken by stream.update (${speed.toFixed(2)} -> ${(speed * 1.3).toFixed(2)} units/s)`);
+    // The speed slider's whole range walks: its end is the fastest walk (182 steps/min), and the
+    // step length moves with the speed.
+    const stepBefore = await sliderValue('step_length');
+    const fastest = await page.evaluate(() => document.querySelector('input[data-gait="velocity"]').max);
+    await setSlider(page, 'velocity', fastest);
+    await page.waitForFunction((step) => window.strider.updates >= 1 &&
+      Number(document.querySelector('input[data-gait="step_length"]').value) > step * 1.2, stepBefore, { timeout: 5000 });
+    const stepAfter = await sliderValue('step_length');
+    check(true, `the top of the speed slider (${Number(fastest).toFixed(2)} units/s) walks, its step length ${stepBefore.toFixed(2)} -> ${stepAfter.toFixed(2)}`);
     await setSlider(page, 'pelvic_rotation', '0.2');
     await page.waitForFunction(() => window.strider.updates >= 2, null, { timeout: 5000 });
     check(true, 'a pelvic rotation change is taken by stream.update');
+    await setSlider(page, 'step_width', '0.3');
+    await page.waitForFunction(() => window.strider.updates >= 3, null, { timeout: 5000 });
+    check(true, 'a step width change is taken by stream.update');
 
-    await setSlider(page, 'step_length', '0.8');
-    await page.waitForFunction(() => window.strider.errors.length >= 1, null, { timeout: 5000 });
+    const stepLength = await sliderValue('step_length');
+    await setSlider(page, 'step_length', (0.7 * stepLength).toFixed(2));
+    await page.waitForFunction(() => window.strider.refusals.length >= 1, null, { timeout: 5000 });
     const refused = await page.evaluate(() => ({
-      error: window.strider.errors[0],
+      told: window.strider.refusals[0],
+      shown: document.getElementById('message').textContent,
       updates: window.strider.updates,
       stepLength: Number(document.querySelector('input[data-gait="step_length"]').value),
       frames: window.strider.frames,
     }));
-    check(/step_frequency/.test(refused.error), `a gait beyond the legs is refused: "${refused.error}"`);
-    check(refused.updates === 2 && refused.stepLength > 0.8, 'the refused gait changes nothing: the slider is put back');
+    check(/Restart the walk/.test(refused.told) && refused.shown === refused.told,
+      `a change past the walk's limit is told in words: "${refused.told}"`);
+    check(refused.updates === 3 && Math.abs(refused.stepLength - stepLength) < 1e-9, 'the refused change changes nothing: the slider is put back');
     await page.waitForFunction((frames) => window.strider.frames > frames + 10, refused.frames, { timeout: 5000 });
     check(true, 'frames keep arriving after the refusal');
+    await page.click('#restart');
+    await page.waitForFunction(() => document.getElementById('message').textContent === 'walk restarted', null, { timeout: 5000 });
+    await setSlider(page, 'stance_knee_flexion', '0.3');
+    await page.waitForFunction(() => window.strider.updates >= 4, null, { timeout: 5000 });
+    check(true, 'after "Restart walk" the gait changes again');
+
+    // The gait report of the walk, from the viewer's link: its charts and figures.
+    const reportUrl = await page.evaluate(() => document.getElementById('gait-report').href);
+    const report = await browser.newPage({ viewport: { width: 1000, height: 1800 } });
+    const response = await report.goto(reportUrl);
+    check(response.status() === 200, `the viewer's gait report link opens (${reportUrl})`);
+    const drawn = await report.evaluate(() => ({
+      charts: [...document.querySelectorAll('svg.chart')].map((svg) => svg.id),
+      series: document.querySelectorAll('#knee polyline.series').length,
+      contacts: document.querySelectorAll('#contacts rect.contact').length,
+      figures: document.querySelectorAll('#figures tbody tr').length,
+      knee: [...document.querySelectorAll('#figures td')].some((cell) => cell.textContent === 'knee flexion against normal'),
+    }));
+    check(['hip', 'knee', 'ankle', 'contacts', 'pelvis'].every((id) => drawn.charts.includes(id)),
+      `the report draws its charts (${drawn.charts.join(', ')})`);
+    check(drawn.series === 3 && drawn.contacts >= 6 && drawn.figures >= 15 && drawn.knee,
+      `the knee chart has both legs and the normal gait, the contact diagram its bars, the table ${drawn.figures} figures`);
+    await report.screenshot({ path: screenshotPath.replace(/\.png$/, '-gait-report.png'), fullPage: true });
+    await report.close();
 
     const box = await page.locator('#scene').boundingBox();
     await page.mouse.click(box.x + box.width * 0.5, box.y + box.height * 0.4);

@@ -1,13 +1,15 @@
 // The strider web viewer: one humanoid walking live from a striderd stream (gait.stream over the
-// WebSocket of the server that served the page), drawn with three.js. The gait panel changes the
-// walk with stream.update; a click places a goal the chosen hand reaches for, solved by ik.solve on
-// each frame's pose. `window.strider` reports what the page has seen, for people and for tests.
+// WebSocket of the server that served the page), drawn with three.js as volumes, with discs where
+// its feet touch the ground (the frames' contacts). The gait panel changes the walk with
+// stream.update, and links to the gait report of the walk; a click places a goal the chosen hand
+// reaches for, solved by ik.solve on each frame's pose. `window.strider` reports what the page has
+// seen, for people and for tests.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 import { Connection, ServerError, serverUrl } from './connection.js';
-import { GaitPanel, gaitSliders } from './controls.js';
-import { Figure } from './figure.js';
+import { GaitPanel, gaitSliders, refusalText } from './controls.js';
+import { ContactMarkers, Figure } from './figure.js';
 import { Skeleton, normalized } from './skeleton.js';
 import { Trail } from './trail.js';
 
@@ -27,6 +29,8 @@ const status = {
   ikSolves: 0,
   ik: null,
   errors: [],
+  refusals: [], // what the page told the user of each refusal
+  footStates: [], // the left foot's contacts as the frames report them, each new one once: "l_heel", "l_heel+l_ball", ...
   starts: [], // each stream started: {stream, startFrame, lastSeqBefore, firstSeq}
 };
 window.strider = status;
@@ -85,7 +89,8 @@ class Viewer {
     status.humanoid = humanoid;
     this.skeleton = new Skeleton(description);
     const height = this.skeleton.height;
-    this.figure = new Figure(this.scene, this.skeleton);
+    this.figure = new Figure(this.scene, this.skeleton, description.feet);
+    this.contactMarkers = new ContactMarkers(this.scene, height);
     const capacity = Math.max(2, Math.round(trailSeconds * fps));
     this.trails = [
       ['HumanoidRoot', 0x2e8b57],
@@ -136,10 +141,23 @@ class Viewer {
 
   async startStream(startFrame) {
     const character = { humanoid: status.humanoid, gait: this.baseGait, changes: this.changes };
-    const result = await this.connection.request('gait.stream', { characters: [character], fps, start_frame: startFrame });
+    const result = await this.connection.request('gait.stream', {
+      characters: [character], fps, start_frame: startFrame, positions: true,
+    });
     status.stream = result.stream;
     status.starts.push({ stream: result.stream, startFrame, lastSeqBefore: status.lastSeq, firstSeq: null });
-    if (this.changes.length === 0) this.panel.accept(result.characters[0].gait);
+    if (this.changes.length === 0) this.showGait(result.characters[0].gait);
+  }
+
+  // A gait the server resolved: on the sliders, and in the gait report's link.
+  showGait(resolved) {
+    this.panel.accept(resolved);
+    const query = new URLSearchParams({ humanoid: status.humanoid });
+    for (const name of ['velocity', 'step_width', 'pelvic_rotation', 'pelvic_tilt', 'lateral_displacement',
+      'stance_knee_flexion', 'arm_swing']) {
+      if (resolved[name] !== undefined) query.set(name, resolved[name]);
+    }
+    element('gait-report').href = `/gait-report?${query}`;
   }
 
   async restart() {
@@ -157,13 +175,21 @@ class Viewer {
     try {
       const result = await this.connection.request('stream.update', { stream: status.stream, gait });
       for (const { time } of result.changes) this.changes.push({ time, gait });
-      this.panel.accept(gait);
       status.updates += 1;
       this.say(`gait changes at the next heel strike (frame ${result.next_frame} or after)`);
+      // As the walk resolves it (formula 4.7 gives the step length of a speed, and the other way round).
+      const sampled = await this.connection.request('gait.sample', { humanoid: status.humanoid, gait, to: 0, fps: 1 });
+      this.showGait(sampled.gait);
     } catch (error) {
       this.panel.revert();
-      const hint = error.code === 'limit_exceeded' ? ': restart the walk to change it again' : '';
-      this.report(error, hint);
+      if (!(error instanceof ServerError)) {
+        this.report(error);
+        return;
+      }
+      status.errors.push(error.message);
+      const text = refusalText(error);
+      status.refusals.push(text);
+      this.say(text);
     }
   }
 
@@ -181,6 +207,11 @@ class Viewer {
     status.lastSeq = event.seq;
     status.frames += 1;
     const character = event.characters[0];
+    if (character.contacts) {
+      const left = character.contacts.down.filter((name) => name.startsWith('l_')).join('+') || 'swing';
+      if (status.footStates[status.footStates.length - 1] !== left) status.footStates.push(left);
+      if (status.footStates.length > 64) status.footStates.shift();
+    }
     if (this.goal) this.solveIk(character);
     else this.show(character, null);
     element('frame-status').textContent = `frame ${event.seq} · ${event.time.toFixed(2)} s · gaps ${status.gaps}`;
@@ -197,6 +228,7 @@ class Viewer {
   show(character, replaced) {
     this.skeleton.pose(character.root, character.rotations, replaced);
     this.figure.update();
+    this.contactMarkers.update(character.contacts);
     const p = this.skeleton.positions;
     for (const { joint, trail } of this.trails) trail.add(p[3 * joint], p[3 * joint + 1], p[3 * joint + 2]);
     this.follow(p[0], p[2]);
@@ -320,9 +352,9 @@ class Viewer {
     element('message').textContent = text;
   }
 
-  report(error, hint = '') {
+  report(error) {
     status.errors.push(error.message);
-    element('message').textContent = error.message + hint;
+    element('message').textContent = error.message;
   }
 }
 
