@@ -14,6 +14,9 @@ target_link_libraries(bench_arclength PRIVATE strider::motion strider::warnings)
 add_executable(bench_walk walk_bench.cpp)
 target_link_libraries(bench_walk PRIVATE strider::motion strider::warnings)
 
+add_executable(bench_gait gait_bench.cpp)
+target_link_libraries(bench_gait PRIVATE strider::motion strider::warnings)
+
 find_package(Boost 1.81 REQUIRED CONFIG)
 add_executable(bench_server server_bench.cpp)
 target_link_libraries(bench_server PRIVATE Boost::headers strider::motion strider::warnings)

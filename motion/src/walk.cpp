@@ -42,10 +42,10 @@ constexpr double other_strike_knee = degrees(5.2);
 constexpr double other_strike_knee_rate = degrees(56.0);
 // Pre-swing flexes the knee towards toe_off_knee, short by toe_off_knee_margin of the most the leg
 // can with its ball on the ground; the foot rolls over its ball no faster than
-// fastest_pre_swing_roll per cycle (700 degrees/s at 110 steps/min), leaving at its mean rate.
+// fastest_pre_swing_roll per cycle (440 degrees/s at 110 steps/min), leaving at its mean rate.
 constexpr double toe_off_knee = degrees(38.0);
 constexpr double toe_off_knee_margin = degrees(2.0);
-constexpr double fastest_pre_swing_roll = degrees(760.0);
+constexpr double fastest_pre_swing_roll = degrees(480.0);
 constexpr double toe_off_pitch_rate_fraction = 1.0;
 constexpr double least_heel_rise = degrees(3.0);  // at the other foot's strike
 // A knee keeps at least this flexion from straight, so that a leg always has the plane it bends in.
@@ -56,6 +56,10 @@ constexpr double least_knee_flexion = degrees(1.5);
 constexpr double swing_knee_peak = degrees(58.0);
 constexpr double lift_at = 0.13;
 constexpr double fastest_at = 0.385;
+// Where the leg would straighten before the strike with the swing fastest at fastest_at (long
+// steps at high cadences), the swing is fastest later, at the first of these that keeps it bent.
+constexpr std::array<double, 4> later_fastest_at = {0.45, 0.5, 0.55, 0.6};
+constexpr double swing_knee_margin = degrees(1.5);  // what a swing knee keeps beyond least_knee_flexion
 constexpr double neutral_ankle_at = 0.394;
 constexpr double swing_dorsiflexion = degrees(2.0);
 constexpr double flat_ends = 0.3;  // of a swing from or to standing, over which the foot stays flat
@@ -341,7 +345,7 @@ std::optional<std::string> Walk::plan_start() {
   start_stand_.ankle_angle = shank_lean(right, hip_of(right, standing.hips, pelvis_turn(standing.ground.heading, 0.0, 0.0)),
                                         start_stand_.ankle, standing.ground.forward);
   if (auto error = build_swing(start_swing_, start_stand_, start_stand_.ankle.y, strike_at(right, gait.step_time), start_duration_,
-                               0.8 * strides_[right].swing.lift)) {
+                               0.8 * strides_[right].swing.lift, fastest_at)) {
     return "first step: " + *error;
   }
   start_swing_.leaves_flat = true;
@@ -371,7 +375,7 @@ std::optional<std::string> Walk::plan_stop() {
   // Twice: the standing hips follow from where the swing puts the foot, its flat ankle from them.
   for (int round = 0; round < 2; ++round) {
     if (auto error = build_swing(stop_swing_, stop_lift_off_, stop_beside_.ankle.y, stop_beside_,
-                                 stop_duration_ - gait.double_support_time, strides_[other].swing.lift)) {
+                                 stop_duration_ - gait.double_support_time, strides_[other].swing.lift, fastest_at)) {
       return "last step: " + *error;
     }
     stop_swing_.lands_flat = true;
@@ -418,7 +422,7 @@ std::optional<std::string> Walk::hand_over(double time, Walk next) {
   const FootMotion landing = then.strike_at(other, then.steady_begin_);
   const double lift = 0.5 * (strides_[other].swing.lift + then.strides_[other].swing.lift);
   if (auto error = build_swing(hand_over_swing_, hand_over_lift_off_, then.plant_of(other, then.steady_begin_).ankle.y, landing,
-                               hand_over_duration_ * (1.0 - hand_over_toe_off_), lift)) {
+                               hand_over_duration_ * (1.0 - hand_over_toe_off_), lift, fastest_at)) {
     following_.clear();
     return "gait change: " + *error;
   }
@@ -430,7 +434,7 @@ std::optional<std::string> Walk::hand_over(double time, Walk next) {
 // motions, and the ankle's dorsiflexion turns from the one end's to the other's at their rates,
 // through neutral after toe-off's plantarflexion and a slight dorsiflexion in mid-swing.
 std::optional<std::string> Walk::build_swing(Swing& swing, const FootMotion& from, double base, const FootMotion& to,
-                                             double duration, double lift) {
+                                             double duration, double lift, double fastest) {
   glm::dvec3 ahead = to.ankle - from.ankle;
   ahead.y = 0.0;
   const double span = glm::length(ahead);
@@ -462,7 +466,7 @@ std::optional<std::string> Walk::build_swing(Swing& swing, const FootMotion& fro
   // the speed never falls below zero.
   if (!(2.0 * length > duration * arriving)) return std::string("the swing is too short for its landing's speed");
   const double middle_at =
-      std::min(fastest_at * duration, 0.95 * (2.0 * length - duration * arriving) / std::max(leaving - arriving, 1e-12));
+      std::min(fastest * duration, 0.95 * (2.0 * length - duration * arriving) / std::max(leaving - arriving, 1e-12));
   const double middle = (2.0 * length - middle_at * leaving - (duration - middle_at) * arriving) / duration;
   const std::array<double, 3> times = {0.0, middle_at, duration};
   const std::array<double, 3> speeds = {leaving, middle, arriving};
@@ -496,29 +500,44 @@ std::optional<std::string> Walk::fit_swing(int side) {
   const FootMotion& departure = strides_[side].toe_off;
   const FootMotion& arrival = strides_[side].strike;
   Swing& swing = strides_[side].swing;
-  const auto peak_flexion = [&](double lift) {
-    if (build_swing(swing, departure, base, arrival, gait.swing_time, lift)) return 0.0;
+  double fastest = fastest_at;
+  // The peak and the least flexion of the knee over the swing, from rest; the least short of the
+  // strike, whose own flexion the stance sets.
+  const auto flexions = [&](double lift) -> std::pair<double, double> {
+    if (build_swing(swing, departure, base, arrival, gait.swing_time, lift, fastest)) return {0.0, 0.0};
     double peak = 0.0;
+    double least = pi;
     for (int i = 0; i <= intervals; ++i) {
       const glm::dvec3 ankle = swing_ankle(swing, gait.swing_time * i / intervals, departure, arrival, base);
-      peak = std::max(peak, flexion_at_reach(thigh_[side], shank_[side], glm::length(ankle - hips[i])));
+      const double flexion = flexion_at_reach(thigh_[side], shank_[side], glm::length(ankle - hips[i])) - rest_flexion_[side];
+      peak = std::max(peak, flexion);
+      if (i < intervals * 95 / 100) least = std::min(least, flexion);
     }
-    return peak - rest_flexion_[side];
+    return {peak, least};
   };
   const double height = skeleton_->body_height();
   const double lowest = departure.ankle.y - base + 0.005 * height;
-  double low = std::max(lowest, 0.02 * height);
-  double high = 0.12 * height;
-  double miss_low = peak_flexion(low) - swing_knee_peak;
-  double miss_high = peak_flexion(high) - swing_knee_peak;
-  for (int i = 0; i < 30 && std::abs(miss_high) > 1e-6 && miss_high != miss_low; ++i) {
-    const double next = std::clamp(high - miss_high * (high - low) / (miss_high - miss_low), lowest, 0.3 * height);
-    low = high;
-    miss_low = miss_high;
-    high = next;
-    miss_high = peak_flexion(high) - swing_knee_peak;
+  const auto fit = [&]() {
+    double low = std::max(lowest, 0.02 * height);
+    double high = 0.12 * height;
+    double miss_low = flexions(low).first - swing_knee_peak;
+    double miss_high = flexions(high).first - swing_knee_peak;
+    for (int i = 0; i < 30 && std::abs(miss_high) > 1e-6 && miss_high != miss_low; ++i) {
+      const double next = std::clamp(high - miss_high * (high - low) / (miss_high - miss_low), lowest, 0.3 * height);
+      low = high;
+      miss_low = miss_high;
+      high = next;
+      miss_high = flexions(high).first - swing_knee_peak;
+    }
+    return high;
+  };
+  double lift = fit();
+  for (double later : later_fastest_at) {
+    if (rest_flexion_[side] + flexions(lift).second >= least_knee_flexion + swing_knee_margin) break;
+    fastest = later;
+    lift = fit();
   }
-  return build_swing(swing, departure, base, arrival, gait.swing_time, high);
+  return build_swing(swing, departure, base, arrival, gait.swing_time, lift, fastest);
 }
 
 // How far a gait change's step has come `since` seconds into it, from 0 to 1: Hermite weights that

@@ -165,7 +165,7 @@ class Walk {
   std::optional<std::string> hand_over(double time, Walk next);
   std::optional<std::string> fit_swing(int side);
   static std::optional<std::string> build_swing(Swing& swing, const FootMotion& from, double base, const FootMotion& to,
-                                                double duration, double lift);
+                                                double duration, double lift, double fastest);
 
   double steady_time(double time) const;
   Body steady_body(double time) const;
