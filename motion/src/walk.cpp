@@ -63,6 +63,7 @@ constexpr double swing_knee_margin = degrees(1.5);  // what a swing knee keeps b
 constexpr double neutral_ankle_at = 0.394;
 constexpr double swing_dorsiflexion = degrees(2.0);
 constexpr double flat_ends = 0.3;  // of a swing from or to standing, over which the foot stays flat
+constexpr double within_reach_softness = degrees(0.2);  // of the swing knee's smooth floor
 // The pelvis's vertical travel stays below this fraction of body height: at high speeds the stance
 // knee flexes more through mid-stance (Saunders' stance-leg flexion). The ceiling is a smooth
 // minimum over pelvis_softness of the body height.
@@ -195,6 +196,14 @@ std::optional<std::string> Walk::read_skeleton() {
     rest_flexion = std::min(rest_flexion, rest_flexion_[side]);
   }
   least_flexion_ = std::max(0.0, least_knee_flexion - rest_flexion);
+  for (int side : {left, right}) {
+    straightening_reach_[side] = knee_reach(side, least_flexion_ + 30.0 * within_reach_softness);
+    const glm::dvec3 ankle = s.rest_centres()[feet_[side].ankle];
+    int i = 0;
+    for (const glm::dvec3& point : {feet_[side].heel, feet_[side].ball}) {
+      sole_points_[side][i++] = {std::hypot(point.y, point.z), std::atan2(point.z, point.y), ankle.y + point.y};
+    }
+  }
 
   spine_[0] = s.find_joint("vl5").value_or(-1);
   spine_[1] = s.find_joint("vt6").value_or(-1);
@@ -321,6 +330,8 @@ std::optional<std::string> Walk::plan_strides() {
   for (int side : {left, right}) {
     strides_[side].toe_off = stance_motion(side, side * step + stance);
     strides_[side].strike = stance_motion(side, side * step + cycle);
+    strides_[side].lift_offset = rolled_offset(side, strides_[side].toe_off.pitch);
+    strides_[side].strike_offset = rolled_offset(side, -strike_pitch_);
     if (auto error = fit_swing(side)) return error;
   }
   return std::nullopt;
@@ -342,7 +353,7 @@ std::optional<std::string> Walk::plan_start() {
                        up * skeleton_->rest_centres()[feet_[right].ankle].y;
   start_stand_.heading = plant_of(left, 0.0).heading;
   const Body standing = start_body(0.0);
-  start_stand_.ankle_angle = shank_lean(right, hip_of(right, standing.hips, pelvis_turn(standing.ground.heading, 0.0, 0.0)),
+  start_stand_.ankle_angle = shank_lean(right, hip_of(right, standing.hips, standing.pelvis),
                                         start_stand_.ankle, standing.ground.forward);
   if (auto error = build_swing(start_swing_, start_stand_, start_stand_.ankle.y, strike_at(right, gait.step_time), start_duration_,
                                0.8 * strides_[right].swing.lift, fastest_at)) {
@@ -380,7 +391,7 @@ std::optional<std::string> Walk::plan_stop() {
     }
     stop_swing_.lands_flat = true;
     const Body stopped = stop_body(stop_duration_);
-    stop_beside_.ankle_angle = shank_lean(other, hip_of(other, stopped.hips, pelvis_turn(stopped.ground.heading, 0.0, 0.0)),
+    stop_beside_.ankle_angle = shank_lean(other, hip_of(other, stopped.hips, stopped.pelvis),
                                           stop_beside_.ankle, stopped.ground.forward);
   }
   return std::nullopt;
@@ -575,7 +586,8 @@ Walk::Body Walk::hand_over_body(double since) const {
   body.tilt = blend(pelvic_tilt_at(this_time), next.pelvic_tilt_at(next_time));
   body.arm_swing = blend(arm_swing_at(this_time), next.arm_swing_at(next_time));
   const glm::dvec3 hips = body.ground.point + body.ground.left * blend(lateral_at(this_time), next.lateral_at(next_time));
-  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  body.pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  const glm::dquat& pelvis = body.pelvis;
 
   const int striking = hand_over_side_;
   const int other = 1 - striking;
@@ -630,6 +642,10 @@ Walk::Ground Walk::ground_at(double steady_distance) const {
   ground.forward = {tangent.x, 0.0, tangent.y};
   ground.left = {tangent.y, 0.0, -tangent.x};
   ground.heading = std::atan2(tangent.x, tangent.y);
+  // The turn about +Y by the heading, from the tangent's half-angle: cos h = t.y, sin h = t.x.
+  const double half_cos = std::sqrt(std::max(0.0, 0.5 * (1.0 + tangent.y)));
+  const double half_sin = std::copysign(std::sqrt(std::max(0.0, 0.5 * (1.0 - tangent.y))), tangent.x);
+  ground.turn = glm::normalize(glm::dquat(half_cos, 0.0, half_sin, 0.0));
   return ground;
 }
 
@@ -690,14 +706,19 @@ int Walk::leading_side(double time) const {
 Walk::Plant Walk::plant_of(int side, double strike) const {
   const Ground ground = ground_at(gait_.velocity * strike + plant_lead_);
   const double ankle_height = skeleton_->rest_centres()[feet_[side].ankle].y;
-  return {ground.point + ground.left * foot_side_[side] + up * ankle_height, about_y(ground.heading)};
+  return {ground.point + ground.left * foot_side_[side] + up * ankle_height, ground.turn};
 }
 
 // The ankle of `plant` rolled by `pitch` about its heel (toes up, pitch < 0) or its ball (heel up,
 // pitch > 0), and its velocity when the pitch turns at `pitch_rate`.
 glm::dvec3 Walk::rolled_ankle(int side, const Plant& plant, double pitch) const {
+  return plant.ankle + plant.heading * rolled_offset(side, pitch);
+}
+
+// Where rolling by `pitch` moves the ankle, in the plant's frame.
+glm::dvec3 Walk::rolled_offset(int side, double pitch) const {
   const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
-  return plant.ankle + plant.heading * (pivot - about_x(pitch) * pivot);
+  return pivot - about_x(pitch) * pivot;
 }
 
 glm::dvec3 Walk::rolled_velocity(int side, const Plant& plant, double pitch, double pitch_rate) const {
@@ -786,7 +807,7 @@ template <class BodyAt>
 Walk::FootMotion Walk::lift_off(BodyAt body_at, int side, double at, const glm::dquat& heading) const {
   const auto ankle_angle = [&](double since) {
     const Body body = body_at(since);
-    const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+    const glm::dquat& pelvis = body.pelvis;
     return shank_lean(side, hip_of(side, body.hips, pelvis), body.ankle[side], body.ground.forward) - body.pitch[side];
   };
   const double h = 1e-5 * gait_.step_time;
@@ -803,9 +824,12 @@ Walk::FootMotion Walk::lift_off(BodyAt body_at, int side, double at, const glm::
 
 // The heel strike of `side` at steady time `strike`: the first cycle's, moved to its plant.
 Walk::FootMotion Walk::strike_at(int side, double strike) const {
-  const Plant plant = plant_of(side, strike);
+  return strike_on(side, plant_of(side, strike));
+}
+
+Walk::FootMotion Walk::strike_on(int side, const Plant& plant) const {
   FootMotion motion = strides_[side].strike;
-  motion.ankle = rolled_ankle(side, plant, -strike_pitch_);
+  motion.ankle = plant.ankle + plant.heading * strides_[side].strike_offset;
   motion.heading = plant.heading;
   return motion;
 }
@@ -852,20 +876,22 @@ glm::dvec3 Walk::swing_ankle(const Swing& swing, double since_lift, const FootMo
 // smooth maximum of the knee's flexion and that least, so that a swinging leg keeps its knee's
 // plane (a straight leg has none).
 glm::dvec3 Walk::within_reach(int side, const glm::dvec3& hip, const glm::dvec3& ankle) const {
-  constexpr double softness = degrees(0.2);
   const glm::dvec3 leg = ankle - hip;
   const double length = glm::length(leg);
+  if (length < straightening_reach_[side]) return ankle;  // bent well beyond the least
   const double flexion = flexion_at_reach(thigh_[side], shank_[side], length) - rest_flexion_[side];
-  if (flexion - least_flexion_ > 30.0 * softness) return ankle;
-  const double kept = least_flexion_ + softness * std::log1p(std::exp((flexion - least_flexion_) / softness));
+  const double kept =
+      least_flexion_ + within_reach_softness * std::log1p(std::exp((flexion - least_flexion_) / within_reach_softness));
   return hip + leg * (knee_reach(side, kept) / length);
 }
 
 // A foot on the ground: `plant` rolled by `pitch`.
 void Walk::place_rolled(int side, const Plant& plant, double pitch, Body& body) const {
-  body.ankle[side] = rolled_ankle(side, plant, pitch);
+  const glm::dquat roll = about_x(pitch);
+  const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
+  body.ankle[side] = plant.ankle + plant.heading * (pivot - roll * pivot);
   body.pitch[side] = pitch;
-  body.foot[side] = plant.heading * about_x(pitch);
+  body.foot[side] = plant.heading * roll;
   body.contacts[side] = contact_of(pitch);
 }
 
@@ -883,17 +909,14 @@ void Walk::place_swinging(int side, const Swing& swing, double since_lift, const
 // `pitch`, or the nearest pitch that keeps the heel and the ball of a foot whose ankle is at
 // `height` on or above the ground.
 double Walk::clear_of_ground(int side, double height, double pitch) const {
-  const glm::dvec3 ankle_rest = skeleton_->rest_centres()[feet_[side].ankle];
-  for (const glm::dvec3* point : {&feet_[side].ball, &feet_[side].heel}) {
+  for (const SolePoint& point : sole_points_[side]) {
     // The point's height above the ankle is p.y cos(pitch) - p.z sin(pitch) = r cos(pitch + phase):
     // it must be no lower than at rest above the ground, which rules out a band of pitch + phase
     // about pi (the point at its lowest, under the ankle).
-    const double r = std::hypot(point->y, point->z);
-    const double phase = std::atan2(point->z, point->y);
-    const double lowest = (ankle_rest.y + point->y) - height;
-    if (lowest >= r || lowest <= -r) continue;  // no pitch, or every pitch, clears
-    const double reach = std::acos(lowest / r);
-    const double turn = pitch + phase - 2.0 * pi * std::floor((pitch + phase) / (2.0 * pi));  // in [0, 2 pi)
+    const double lowest = point.rest_height - height;
+    if (lowest >= point.radius || lowest <= -point.radius) continue;  // no pitch, or every pitch, clears
+    const double reach = std::acos(lowest / point.radius);
+    const double turn = pitch + point.phase - 2.0 * pi * std::floor((pitch + point.phase) / (2.0 * pi));  // in [0, 2 pi)
     if (turn <= reach || turn >= 2.0 * pi - reach) continue;
     pitch += (turn - reach < 2.0 * pi - reach - turn ? reach : 2.0 * pi - reach) - turn;
   }
@@ -922,7 +945,8 @@ Walk::Body Walk::steady_body(double time) const {
   body.tilt = pelvic_tilt_at(time);
   body.arm_swing = arm_swing_at(time);
   const glm::dvec3 hips = body.ground.point + body.ground.left * lateral_at(time);
-  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  body.pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  const glm::dquat& pelvis = body.pelvis;
   const int lead = leading_side(time);
   const int trail = 1 - lead;
 
@@ -947,9 +971,9 @@ Walk::Body Walk::steady_body(double time) const {
     const Plant lifted = plant_of(trail, trailing.strike);
     const Plant landing = plant_of(trail, trailing.strike + gait_.cycle_time);
     FootMotion from = stride.toe_off;
-    from.ankle = rolled_ankle(trail, lifted, stride.toe_off.pitch);
+    from.ankle = lifted.ankle + lifted.heading * stride.lift_offset;
     from.heading = lifted.heading;
-    const FootMotion to = strike_at(trail, trailing.strike + gait_.cycle_time);
+    const FootMotion to = strike_on(trail, landing);
     const double since_lift = trailing.since_strike - gait_.stance_time;
     place_swinging(trail, stride.swing, since_lift, from, to, landing.ankle.y, body.ground.forward, body);
     const glm::dvec3 hip = hip_of(trail, body.hips, pelvis);
@@ -984,7 +1008,8 @@ Walk::Body Walk::start_body(double time) const {
   body.tilt = weight * pelvic_tilt_at(steady);
   body.arm_swing = weight * arm_swing_at(steady);
   const glm::dvec3 hips = body.ground.point + body.ground.left * (weight * lateral_at(steady));
-  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  body.pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  const glm::dquat& pelvis = body.pelvis;
 
   const double since = foot_flat_ + progress * (gait.step_time - foot_flat_);  // along the left stance
   place_rolled(left, plant_of(left, 0.0), strides_[left].pitch->at(since).x, body);
@@ -1021,7 +1046,8 @@ Walk::Body Walk::stop_body(double since_stop) const {
   body.tilt = (1.0 - weight) * pelvic_tilt_at(steady);
   body.arm_swing = (1.0 - weight) * arm_swing_at(steady);
   const glm::dvec3 hips = body.ground.point + body.ground.left * ((1.0 - weight) * lateral_at(steady));
-  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  body.pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  const glm::dquat& pelvis = body.pelvis;
 
   const int stopping = stop_side_;
   const int other = 1 - stopping;
@@ -1079,7 +1105,7 @@ void Walk::sample(double time, Pose& pose) const {
 void Walk::pose_body(const Body& body, Pose& pose) const {
   std::fill(pose.local_rotations.begin(), pose.local_rotations.end(), glm::dquat(1.0, 0.0, 0.0, 0.0));
   const Skeleton& skeleton = *skeleton_;
-  const glm::dquat pelvis = pelvis_turn(body.ground.heading, body.rotation, body.tilt);
+  const glm::dquat& pelvis = body.pelvis;
   pose.root_translation = body.hips + pelvis * hips_to_root_ - skeleton.rest_centres()[root_];
   pose.local_rotations[root_] = pelvis;
 
@@ -1100,9 +1126,10 @@ void Walk::pose_body(const Body& body, Pose& pose) const {
     legs_[side]->solve(goal, options, pose);
   }
 
+  const glm::dquat swing = about_x(body.arm_swing);  // the left arm's; the right swings the other way
   for (int side : {left, right}) {
     if (shoulder_[side] < 0) continue;
-    pose.local_rotations[shoulder_[side]] = about_x(side == left ? body.arm_swing : -body.arm_swing) * arm_hang_[side];
+    pose.local_rotations[shoulder_[side]] = (side == left ? swing : glm::conjugate(swing)) * arm_hang_[side];
     pose.local_rotations[elbow_[side]] = elbow_bend_[side];
   }
 }

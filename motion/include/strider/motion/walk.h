@@ -105,6 +105,7 @@ class Walk {
     glm::dvec3 forward{0.0, 0.0, 1.0};
     glm::dvec3 left{1.0, 0.0, 0.0};
     double heading = 0.0;     // radians about +Y from +Z
+    glm::dquat turn{1.0, 0.0, 0.0, 0.0};  // the heading's turn about +Y
   };
   // A foot flat on the ground: its ankle, and the turn of its heading.
   struct Plant {
@@ -126,6 +127,7 @@ class Walk {
     glm::dvec3 hips{0.0};   // the hip midpoint
     double rotation = 0.0;  // pelvic rotation and tilt, radians
     double tilt = 0.0;
+    glm::dquat pelvis{1.0, 0.0, 0.0, 0.0};  // the heading, rotation and tilt as one turn
     double arm_swing = 0.0;
     glm::dvec3 ankle[2]{};
     glm::dquat foot[2]{};
@@ -153,6 +155,8 @@ class Walk {
     double heel_off = 0.0;      // s after the strike
     FootMotion toe_off;         // of the first cycle
     FootMotion strike;          // the next heel strike's, of the first cycle
+    glm::dvec3 lift_offset{0.0};    // rolled_offset at toe-off and at the strike
+    glm::dvec3 strike_offset{0.0};
   };
 
   Walk() = default;
@@ -191,6 +195,7 @@ class Walk {
   int leading_side(double time) const;
   Plant plant_of(int side, double strike) const;
   glm::dvec3 rolled_ankle(int side, const Plant& plant, double pitch) const;
+  glm::dvec3 rolled_offset(int side, double pitch) const;
   glm::dvec3 rolled_velocity(int side, const Plant& plant, double pitch, double pitch_rate) const;
   double knee_reach(int side, double flexion) const;
   double reaching_height(int side, const glm::dvec3& hips, const glm::dquat& pelvis, const glm::dvec3& ankle,
@@ -203,6 +208,7 @@ class Walk {
   glm::dvec3 steady_hip(int side, double time) const;
   FootMotion stance_motion(int side, double time) const;
   FootMotion strike_at(int side, double strike) const;
+  FootMotion strike_on(int side, const Plant& plant) const;
   template <class BodyAt>
   FootMotion lift_off(BodyAt body_at, int side, double at, const glm::dquat& heading) const;
   glm::dvec3 swing_ankle(const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
@@ -231,6 +237,14 @@ class Walk {
   double rest_flexion_[2]{};         // the angle between thigh and shank at rest, radians
   double rest_lean_[2]{};            // the shank's forward lean at rest, radians
   double least_flexion_ = 0.0;       // from rest: what every knee keeps, away from full extension
+  double straightening_reach_[2]{};  // beyond this hip-to-ankle distance within_reach pulls the ankle in
+  // For clear_of_ground: each foot's heel and ball as r cos(pitch + phase) above the ankle.
+  struct SolePoint {
+    double radius = 0.0;
+    double phase = 0.0;
+    double rest_height = 0.0;  // above the ground at rest
+  };
+  SolePoint sole_points_[2][2]{};    // per side: heel, ball
   int spine_[2]{-1, -1};             // vl5, vt6
   int shoulder_[2]{-1, -1};
   int elbow_[2]{-1, -1};
