@@ -605,7 +605,7 @@ Walk::Body Walk::hand_over_body(double since) const {
                  strides_[other].pitch->at(gait_.step_time + since_this).x, body);
   } else {
     place_swinging(other, hand_over_swing_, since_lift, hand_over_lift_off_, next.strike_at(other, next.steady_begin_),
-                   next.plant_of(other, next.steady_begin_).ankle.y, body.ground.forward, body);
+                   next.plant_of(other, next.steady_begin_).ankle.y, body);
   }
   height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, least_flexion_)));
   body.hips = hips + up * height;
@@ -898,8 +898,7 @@ void Walk::place_rolled(int side, const Plant& plant, double pitch, Body& body) 
 // A swinging foot's ankle, turning from its lift-off's heading to its landing's; its pitch follows
 // once the hip is known (pitch_swinging).
 void Walk::place_swinging(int side, const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
-                          double base, const glm::dvec3& forward, Body& body) const {
-  (void)forward;
+                          double base, Body& body) const {
   body.ankle[side] = swing_ankle(swing, since_lift, from, to, base);
   body.contacts[side] = {};
   const double fraction = std::clamp(since_lift / swing.duration, 0.0, 1.0);
@@ -975,7 +974,7 @@ Walk::Body Walk::steady_body(double time) const {
     from.heading = lifted.heading;
     const FootMotion to = strike_on(trail, landing);
     const double since_lift = trailing.since_strike - gait_.stance_time;
-    place_swinging(trail, stride.swing, since_lift, from, to, landing.ankle.y, body.ground.forward, body);
+    place_swinging(trail, stride.swing, since_lift, from, to, landing.ankle.y, body);
     const glm::dvec3 hip = hip_of(trail, body.hips, pelvis);
     body.ankle[trail] = within_reach(trail, hip, body.ankle[trail]);
     double miss = 0.0;
@@ -1016,8 +1015,8 @@ Walk::Body Walk::start_body(double time) const {
   const double knee = terminal_knee + weight * (strides_[left].knee->at(since).x - terminal_knee);
   double height = riding_height(left, hips, pelvis, body.ankle[left], knee);
   if (start_swing_.path) {
-    place_swinging(right, start_swing_, start_duration_ * progress, start_stand_, strike_at(right, gait.step_time), start_stand_.ankle.y,
-                   body.ground.forward, body);
+    place_swinging(right, start_swing_, start_duration_ * progress, start_stand_, strike_at(right, gait.step_time),
+                   start_stand_.ankle.y, body);
     height = std::min(height, reaching_height(right, hips, pelvis, body.ankle[right], knee_reach(right, least_flexion_)));
   } else {  // planning the start: standing
     place_rolled(right, Plant{start_stand_.ankle, plant_of(left, 0.0).heading}, 0.0, body);
@@ -1062,8 +1061,7 @@ Walk::Body Walk::stop_body(double since_stop) const {
     place_rolled(other, plant_of(other, stop_strike_ - gait.step_time),
                  strides_[other].pitch->at(gait.step_time + std::min(elapsed, gait.double_support_time)).x, body);
   } else {
-    place_swinging(other, stop_swing_, since_lift, stop_lift_off_, stop_beside_, stop_beside_.ankle.y,
-                   body.ground.forward, body);
+    place_swinging(other, stop_swing_, since_lift, stop_lift_off_, stop_beside_, stop_beside_.ankle.y, body);
   }
   height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, least_flexion_)));
   body.hips = hips + up * height;

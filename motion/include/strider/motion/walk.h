@@ -217,7 +217,7 @@ class Walk {
   glm::dvec3 within_reach(int side, const glm::dvec3& hip, const glm::dvec3& ankle) const;
   void place_rolled(int side, const Plant& plant, double pitch, Body& body) const;
   void place_swinging(int side, const Swing& swing, double since_lift, const FootMotion& from, const FootMotion& to,
-                      double base, const glm::dvec3& forward, Body& body) const;
+                      double base, Body& body) const;
   void pitch_swinging(int side, const Swing& swing, double since_lift, const glm::dvec3& hip, const glm::dvec3& forward,
                       Body& body, double correction = 0.0) const;
 
