@@ -16,6 +16,7 @@ target_link_libraries(bench_walk PRIVATE strider::motion strider::warnings)
 
 add_executable(bench_gait gait_bench.cpp)
 target_link_libraries(bench_gait PRIVATE strider::motion strider::warnings)
+target_include_directories(bench_gait PRIVATE "${PROJECT_SOURCE_DIR}/tests/motion")  # the tests' humanoids
 
 find_package(Boost 1.81 REQUIRED CONFIG)
 add_executable(bench_server server_bench.cpp)

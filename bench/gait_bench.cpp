@@ -6,11 +6,11 @@
 
 #include <cstdio>
 #include <string>
-#include <vector>
 
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/gait_analysis.h"
 #include "strider/motion/walk.h"
+#include "test_humanoids.h"
 
 namespace {
 
@@ -18,28 +18,6 @@ namespace motion = strider::motion;
 
 constexpr double human_peak_speed = 450.0;  // degrees/s, the knee at 110 steps/min
 constexpr double human_step_frequency = 110.0;
-
-// Straight legs at rest, 1.6 m tall: the tests' LongLegs.
-motion::SharedSkeleton long_legged() {
-  const auto node = [](std::string name, glm::dvec3 centre, std::vector<motion::RawJoint> children = {}) {
-    motion::RawJoint joint;
-    joint.name = std::move(name);
-    joint.centre = centre;
-    joint.children = std::move(children);
-    return joint;
-  };
-  const auto leg = [&](const std::string& side, double x) {
-    motion::RawJoint knee = node(side + "knee", {x, 0.52, 0.0}, {node(side + "ankle", {x, 0.08, 0.0}, {node(side + "midtarsal", {x, 0.0, 0.16})})});
-    knee.limits[motion::Axis::x] = motion::AngleRange{0.0, 2.6};
-    return node(side + "hip", {x, 1.0, 0.0}, {knee});
-  };
-  motion::RawHumanoid raw;
-  raw.name = "LongLegs";
-  raw.roots.push_back(node("HumanoidRoot", {0.0, 1.02, 0.0},
-                           {node("sacroiliac", {0.0, 1.0, 0.0}, {leg("l_", 0.09), leg("r_", -0.09)}),
-                            node("vl5", {0.0, 1.1, 0.0}, {node("vt6", {0.0, 1.3, 0.0}, {node("skullbase", {0.0, 1.6, 0.0})})})}));
-  return std::make_shared<const motion::Skeleton>(motion::Skeleton::build(raw).value());
-}
 
 motion::GaitAnalysis analysed(const motion::SharedSkeleton& skeleton, motion::GaitParameters parameters = {}) {
   const motion::ResolvedGait gait = motion::resolve_gait(parameters, skeleton->body_height()).value();
@@ -62,7 +40,7 @@ int main() {
   const motion::SharedSkeleton little = motion::little_humanoid();
   const motion::GaitAnalysis headline = analysed(little);
   describe("Little", headline);
-  describe("LongLegs", analysed(long_legged()));
+  describe("LongLegs", analysed(motion::testing::long_legged()));
   std::printf("across the walking range (Little, LongLegs): pelvis vertical travel %% of height; fastest joint deg/s "
               "against 1.3 x a human's at that cadence\n");
   for (double frequency : {60.0, 80.0, 100.0, 110.0, 120.0, 140.0, 160.0, 181.0}) {
@@ -70,7 +48,7 @@ int main() {
     parameters.step_frequency = frequency;
     const double limit = 1.3 * human_peak_speed * frequency / human_step_frequency;
     const motion::GaitAnalysis a = analysed(little, parameters);
-    const motion::GaitAnalysis b = analysed(long_legged(), parameters);
+    const motion::GaitAnalysis b = analysed(motion::testing::long_legged(), parameters);
     std::printf("  %3.0f steps/min: pelvis %.2f%%, %.2f%%; fastest %4.0f, %4.0f (1.3 x human %4.0f)\n", frequency,
                 100.0 * a.pelvis_vertical, 100.0 * b.pelvis_vertical, a.peak_joint_speed, b.peak_joint_speed, limit);
   }

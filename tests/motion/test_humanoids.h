@@ -1,14 +1,13 @@
 #pragma once
-// The humanoids the walking tests run on besides the thesis's Little (default_humanoid.h): one of
-// other proportions with knees that straighten, in metres and H-Anim's frame, with or without
-// H-Anim sites for the heel and the ball of each foot.
+// The humanoids the walking tests (and bench/run gait) run on besides the thesis's Little
+// (default_humanoid.h): one of other proportions with knees that straighten, in metres and H-Anim's
+// frame, with or without H-Anim sites for the heel and the ball of each foot.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/skeleton.h"
@@ -48,7 +47,7 @@ inline SharedSkeleton long_legged(bool foot_sites = false) {
                            {node("sacroiliac", {0.0, 1.0, 0.0}, {leg("l_", 0.09), leg("r_", -0.09)}),
                             node("vl5", {0.0, 1.1, 0.0}, {node("vt6", {0.0, 1.3, 0.0}, {node("skullbase", {0.0, 1.6, 0.0})})})}));
   auto built = Skeleton::build(raw);
-  REQUIRE(built.ok());
+  if (!built) throw std::logic_error("LongLegs: " + built.error().message);
   return std::make_shared<const Skeleton>(std::move(built).value());
 }
 
