@@ -29,11 +29,13 @@ constexpr double heel_strike_lead = 0.422;
 // rocker's mean rate (it slaps down, then slows to lie flat).
 constexpr double strike_pitch = degrees(19.0);
 constexpr double strike_pitch_rate_fraction = 2.5;
-// The stance knee, from rest: a few degrees at the strike, flexing at this rate per cycle into its
-// loading-response peak (stance_knee_flexion) at 22% of the stance, nearly straight by 65% of it
+// The stance knee, from rest: a few degrees at the strike (more, in turn, where a swing would
+// otherwise straighten its knee before the strike: long, fast steps), flexing at this rate per
+// cycle into its loading-response peak (stance_knee_flexion) at 22% of the stance, nearly straight by 65% of it
 // (terminal stance), a little flexed at the other foot's strike. The normal gait's: 4 degrees at
 // the strike, 17 at 12% of the cycle, 2-3 at 40%, 8 at 50%, 40 at toe-off, 58 at 72% in swing.
 constexpr double strike_knee = degrees(3.4);
+constexpr std::array<double, 4> strike_knees = {strike_knee, degrees(5.0), degrees(7.5), degrees(11.0)};  // tried in turn
 constexpr double strike_knee_rate = degrees(280.0);
 constexpr double loading_peak_in_stance = 0.22;
 constexpr double terminal_stance_in_stance = 0.65;
@@ -162,7 +164,12 @@ Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const Reso
   walk.gait_ = gait;
   walk.ground_path_ = ground_path;
   if (auto error = walk.read_skeleton()) return *error;
-  if (auto error = walk.plan_strides()) return *error;
+  // A swing that would straighten its knee before the strike (long, fast steps) gets more room from
+  // a knee more flexed at the strike.
+  for (double strike : strike_knees) {
+    if (auto error = walk.plan_strides(strike)) return *error;
+    if (!walk.strides_[left].swing_straightens && !walk.strides_[right].swing_straightens) break;
+  }
   return walk;
 }
 
@@ -227,7 +234,7 @@ std::optional<std::string> Walk::read_skeleton() {
 // rise into that strike, which keeps the height and its rate continuous there; pre-swing's rise to
 // toe-off, where the knee flexes as far as the ball on the ground lets it; and the swing from that
 // toe-off to the next strike.
-std::optional<std::string> Walk::plan_strides() {
+std::optional<std::string> Walk::plan_strides(double strike_flexion) {
   const ResolvedGait& gait = gait_;
   const double cycle = gait.cycle_time;
   const double step = gait.step_time;
@@ -240,7 +247,7 @@ std::optional<std::string> Walk::plan_strides() {
   strike_pitch_rate_ = strike_pitch_rate_fraction * strike_pitch / foot_flat_;
 
   const double loading = std::max(gait.stance_knee_flexion, least_flexion_);
-  const double strike = std::max(std::min(strike_knee, loading), least_flexion_);
+  const double strike = std::max(std::min(strike_flexion, loading), least_flexion_);
   const double terminal = std::max(std::min(terminal_knee, loading), least_flexion_);
   const double other_strike = terminal + (other_strike_knee - terminal_knee);
   const double loading_peak = std::min(loading_peak_in_stance * stance, 0.35 * step);
@@ -542,12 +549,16 @@ std::optional<std::string> Walk::fit_swing(int side) {
     }
     return high;
   };
+  const auto stays_bent = [&](double lift) {
+    return rest_flexion_[side] + flexions(lift).second >= least_knee_flexion + swing_knee_margin;
+  };
   double lift = fit();
   for (double later : later_fastest_at) {
-    if (rest_flexion_[side] + flexions(lift).second >= least_knee_flexion + swing_knee_margin) break;
+    if (stays_bent(lift)) break;
     fastest = later;
     lift = fit();
   }
+  strides_[side].swing_straightens = !stays_bent(lift);
   return build_swing(swing, departure, base, arrival, gait.swing_time, lift, fastest);
 }
 

@@ -153,6 +153,7 @@ class Walk {
     std::optional<TimedCurve<1>> pitch;  // s from the heel strike to toe-off
     Swing swing;
     double heel_off = 0.0;      // s after the strike
+    bool swing_straightens = false;  // its knee, before the strike, however fast the swing is made
     FootMotion toe_off;         // of the first cycle
     FootMotion strike;          // the next heel strike's, of the first cycle
     glm::dvec3 lift_offset{0.0};    // rolled_offset at toe-off and at the strike
@@ -163,7 +164,7 @@ class Walk {
   static Result<Walk, std::string> build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
                                                 const std::optional<Curve<2>>& ground_path);
   std::optional<std::string> read_skeleton();
-  std::optional<std::string> plan_strides();
+  std::optional<std::string> plan_strides(double strike_flexion);
   std::optional<std::string> plan_start();
   std::optional<std::string> plan_stop();
   std::optional<std::string> hand_over(double time, Walk next);
