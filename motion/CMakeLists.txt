@@ -21,6 +21,7 @@ add_library(strider_motion
   src/keyframed_motion.cpp
   src/limb_ik.cpp
   src/pose.cpp
+  src/reach_boundary.cpp
   src/skeleton.cpp
   src/timed_curve.cpp
   src/walk.cpp

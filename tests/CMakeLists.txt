@@ -15,6 +15,7 @@ add_executable(motion_tests
   motion/joint_limits_test.cpp
   motion/keyframed_motion_test.cpp
   motion/limb_ik_test.cpp
+  motion/limb_ik_unreachable_test.cpp
   motion/skeleton_test.cpp
   motion/timed_curve_test.cpp
   motion/walk_test.cpp

@@ -75,6 +75,23 @@ TEST_CASE("limb solves and batch solves allocate nothing") {
   CHECK(allocations.load() == before);
 }
 
+TEST_CASE("solves for goals the limits keep out of reach allocate nothing") {
+  auto built = LimbChain::build(little_humanoid(), Limb::left_arm);
+  REQUIRE(built.ok());
+  const LimbChain& arm = built.value();
+  Pose pose(arm.skeleton());
+  LimbGoal goal;  // across the chest, where the shoulder's limits stop the arm
+  goal.position = arm.skeleton().rest_centres()[arm.root_joint()] + glm::dvec3(-2.0, 0.0, 0.0);
+  LimbOptions options;
+  options.report_feasible_arcs = true;
+  const long before = allocations.load();
+  const LimbSolution solution = arm.solve(goal, options, pose);
+  const auto arcs = solution.feasible_arcs();
+  CHECK(allocations.load() == before);
+  CHECK_FALSE(solution.reached);
+  CHECK(arcs.has_value());
+}
+
 TEST_CASE("damped least squares solves allocate nothing") {
   auto built = JacobianChain::build(little_humanoid(), "vl5", "skullbase");
   REQUIRE(built.ok());

@@ -36,6 +36,19 @@ bool euler_within(const JointLimits& limits, const glm::dvec3& euler, double tol
   return true;
 }
 
+// At gimbal lock, y = +-pi/2, a rotation fixes only x + z (y > 0) or z - x (y < 0): whether some x
+// and z within their ranges make it.
+bool locked_within(const JointLimits& limits, const glm::dvec3& euler, double tolerance) {
+  const auto& x = limits[Axis::x];
+  const auto& z = limits[Axis::z];
+  if (!x || !z) return true;
+  const bool up = euler.y > 0.0;
+  const double fixed = up ? euler.x + euler.z : euler.z - euler.x;
+  const AngleRange sums = up ? AngleRange{x->lower + z->lower, x->upper + z->upper}
+                             : AngleRange{z->lower - x->upper, z->upper - x->lower};
+  return sums.upper - sums.lower >= 2.0 * pi || angle_in_range(fixed, sums, tolerance);
+}
+
 }  // namespace
 
 glm::dquat rotation_from_euler(const glm::dvec3& euler_xyz) {
@@ -60,9 +73,11 @@ bool within_limits(const JointLimits& limits, const glm::dquat& rotation, double
   if (!limits.any()) return true;
   const glm::dvec3 euler = euler_from_rotation(rotation);
   if (euler_within(limits, euler, tolerance)) return true;
+  const auto& y = limits[Axis::y];
+  const bool locked = std::abs(std::abs(euler.y) - pi / 2) <= tolerance;
+  if (locked && (!y || angle_in_range(euler.y, *y, tolerance)) && locked_within(limits, euler, tolerance)) return true;
   // The other branch only where y's own range reaches past +-pi/2; with y free it would let the free
   // axes undo any limit on x or z (Rx(-a) = Rx(pi - a) Ry(pi) Rz(pi)).
-  const auto& y = limits[Axis::y];
   const bool y_reaches_past_lock = y && (y->lower < -pi / 2 || y->upper > pi / 2);
   return y_reaches_past_lock && euler_within(limits, alternate_euler(euler), tolerance);
 }

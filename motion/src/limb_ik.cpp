@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
+#include <utility>
 
 namespace strider::motion {
 namespace {
@@ -152,6 +154,19 @@ bool goal_valid(const LimbGoal& goal) {
   return false;
 }
 
+// Automatic: the middle of the longest feasible arc; `found` whether there is one.
+Direction middle_of_longest_arc(const detail::ConstraintSet& constraints, bool& found) {
+  const detail::ArcSet arcs =
+      constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1} : detail::feasible_arcs(constraints);
+  found = arcs.count > 0;
+  if (!found || arcs.arcs[0].full) return {};
+  const detail::Arc* longest = &arcs.arcs[0];
+  for (std::size_t i = 1; i < arcs.count; ++i) {
+    if (detail::arc_length(arcs.arcs[i]) > detail::arc_length(*longest)) longest = &arcs.arcs[i];
+  }
+  return detail::direction_of(detail::angle_of(longest->start) + 0.5 * detail::arc_length(*longest));
+}
+
 }  // namespace
 
 // The hinge angles that reach a distance, preferred first: the two exact ones within limits, or the
@@ -168,6 +183,42 @@ struct LimbChain::ParentFrame {
   glm::dvec3 position{0.0};
   glm::dquat orientation{1.0, 0.0, 0.0, 0.0};
   glm::dvec3 root_position{0.0};
+};
+
+// The in-limit pose whose end is nearest a goal (limb root's parent frame).
+struct LimbChain::Reach {
+  glm::dmat3 root{1.0};
+  Direction hinge;
+  double hinge_radians = 0.0;
+  double distance = std::numeric_limits<double>::infinity();
+};
+
+// A goal seen from the limb root's parent frame.
+struct LimbChain::Target {
+  GoalKind kind = GoalKind::position;
+  glm::dvec3 root_position{0.0};  // the root's centre
+  glm::dvec3 position{0.0};
+  glm::dvec3 axis{0.0};           // unit, from the root to the goal
+  double distance = 0.0;          // to the goal, softened
+  glm::dvec3 pole{0.0};
+  glm::dvec3 aim_target{0.0};
+  glm::dvec3 aim_axis{0.0};       // unit, in the end's frame
+  glm::dquat end_now{1.0, 0.0, 0.0, 0.0};   // the input pose's end frame
+  glm::dquat end_goal{1.0, 0.0, 0.0, 0.0};  // pose and aim goals: the end frame wanted
+};
+
+// Where a solve puts the limb, before its end is turned.
+struct LimbChain::Placement {
+  glm::dmat3 root{1.0};
+  glm::dquat middle{1.0, 0.0, 0.0, 0.0};
+  Direction hinge;
+  double hinge_radians = 0.0;
+  Direction wanted_swivel;
+  Direction swivel;
+  bool found = false;      // a swivel at a hinge angle that reaches the goal's distance meets the limits
+  bool as_wanted = false;  // that swivel is the one asked for
+  bool nearest = false;    // none did: the in-limit pose nearest the goal
+  detail::ConstraintSet constraints;  // the limits along the swivel, where built
 };
 
 // Everything about a solve that depends on the hinge angle but not yet on the swivel.
@@ -244,6 +295,8 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::st
   chain.root_bounds_ = detail::LimitBounds::of(s.limits()[chain.root_]);
   chain.end_bounds_ = detail::LimitBounds::of(s.limits()[chain.end_]);
   chain.hinge_arcs_ = detail::feasible_arcs(chain.hinge_constraints_);
+  chain.root_box_ = detail::EulerBox::of(s.limits()[chain.root_]);
+  chain.end_circle_ = detail::EndCircle::of(chain.upper_, chain.lower_, n, chain.hinge_arcs_);
   const auto distance_at = [&chain](const Direction& d) {
     return std::sqrt(std::max(0.0, chain.distance_a_ + chain.distance_b_ * d.c + chain.distance_c_ * d.s));
   };
@@ -373,15 +426,18 @@ double LimbChain::softened(double distance, const LimbOptions& options) const {
   return soft_start + options.soften * (1.0 - std::exp(-(distance - soft_start) / options.soften));
 }
 
+glm::dvec3 LimbChain::swivel_reference(const glm::dvec3& axis) const {
+  if (const auto hinge = perpendicular_part(hinge_axis_, axis)) return *hinge;
+  return perpendicular_part(upper_ + lower_, axis).value_or(any_perpendicular(axis));
+}
+
 void LimbChain::set_up_frame(const Direction& hinge_angle, const glm::dvec3& goal_axis, SwivelSetup& setup) const {
   // The limb frame (end direction, hinge axis) at swivel 0 of the root is turned onto the goal frame
   // (goal axis, the hinge axis's rest direction as near as the goal axis allows).
   setup.middle_rotation = hinge_rotation(hinge_axis_, hinge_angle);
   const glm::dvec3 x0 = glm::normalize(upper_ + setup.middle_rotation * lower_);
   const glm::dvec3 y0 = perpendicular_part(hinge_axis_, x0).value_or(any_perpendicular(x0));
-  auto y1 = perpendicular_part(hinge_axis_, goal_axis);
-  if (!y1) y1 = perpendicular_part(upper_ + lower_, goal_axis);
-  setup.frame_y = y1.value_or(any_perpendicular(goal_axis));
+  setup.frame_y = swivel_reference(goal_axis);
   const glm::dmat3 limb_frame(x0, y0, glm::cross(x0, y0));
   const glm::dmat3 goal_frame(goal_axis, setup.frame_y, glm::cross(goal_axis, setup.frame_y));
   setup.swivel_zero = goal_frame * glm::transpose(limb_frame);
@@ -410,6 +466,170 @@ bool LimbChain::wanted_within_limits(const glm::dmat3& root, const glm::dquat& m
   return end_bounds_.hold_at(glm::mat3_cast(end));
 }
 
+double LimbChain::reach_at(const Direction& hinge) const {
+  return std::sqrt(std::max(0.0, distance_a_ + distance_b_ * hinge.c + distance_c_ * hinge.s));
+}
+
+// Either the root is at the boundary of its limits (reach_boundary.h), or the limb points at the
+// goal: at the allowed hinge angle whose reach is nearest the goal's distance among those where some
+// swivel keeps the root within limits, with the feasible swivel nearest `wanted_swivel`. The hinge
+// angles that reach the goal's distance are left out when `reaching_tried`: they were.
+LimbChain::Reach LimbChain::nearest_in_limits(const glm::dvec3& goal, const glm::dvec3& goal_axis,
+                                              const Direction& wanted_swivel, bool reaching_tried) const {
+  Reach best;
+  if (const auto boundary = detail::nearest_boundary_pose(root_box_, end_circle_, goal, best.distance)) {
+    best.root = glm::mat3_cast(rotation_from_euler(boundary->root_euler));
+    best.hinge_radians = boundary->hinge_angle;
+    best.hinge = detail::direction_of(boundary->hinge_angle);
+    best.distance = boundary->distance;
+  }
+  // Along the hinge, pointing the limb at the goal misses it by |reach - distance|: least where the
+  // reach is the distance, or is longest or shortest, or at an end of the hinge's range.
+  const double distance = glm::length(goal);
+  std::array<std::pair<double, Direction>, 4 + 2 * detail::max_arcs> hinges{};
+  std::size_t count = 0;
+  const auto consider = [&](const Direction& hinge) {
+    const double miss = std::abs(reach_at(hinge) - distance);
+    if (miss < best.distance && hinge_constraints_.holds(hinge)) hinges[count++] = {miss, hinge};
+  };
+  consider(longest_hinge_);
+  consider({-longest_hinge_.c, -longest_hinge_.s});
+  if (!reaching_tried) {
+    const HingeChoices exact = choose_hinge(distance, true);
+    for (std::size_t i = 0; i < exact.count; ++i) consider(exact.angles[i]);
+  }
+  for (std::size_t i = 0; i < end_circle_.hinge_count; ++i) {
+    if (end_circle_.hinges[i].whole) continue;
+    consider(end_circle_.hinges[i].lower_end);
+    consider(end_circle_.hinges[i].upper_end);
+  }
+  std::sort(hinges.begin(), hinges.begin() + static_cast<std::ptrdiff_t>(count),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  SwivelSetup setup;
+  detail::ConstraintSet constraints;
+  for (std::size_t i = 0; i < count; ++i) {
+    set_up_frame(hinges[i].second, goal_axis, setup);
+    add_swivel_limits(goal_axis, GoalKind::position, glm::dmat3(1.0), setup, constraints);
+    if (const auto swivel = detail::nearest_feasible(constraints, wanted_swivel)) {
+      return {setup.root_family.at(*swivel), hinges[i].second, detail::angle_of(hinges[i].second), hinges[i].first};
+    }
+  }
+  return best;
+}
+
+double LimbChain::swivel_of(const glm::dquat& root, const glm::dquat& middle) const {
+  const glm::dvec3 end = root * (upper_ + middle * lower_);
+  const double length = glm::length(end);
+  const glm::dvec3 axis = length > 1e-12 * reach_ ? end / length : glm::normalize(upper_ + lower_);
+  const auto hinge = perpendicular_part(root * (middle * hinge_axis_), axis);
+  if (!hinge) return 0.0;
+  const glm::dvec3 reference = swivel_reference(axis);
+  return std::atan2(glm::dot(axis, glm::cross(reference, *hinge)), glm::dot(reference, *hinge));
+}
+
+double LimbChain::swivel(const Pose& pose) const {
+  if (pose.local_rotations.size() != skeleton_->joint_count()) return 0.0;
+  return swivel_of(pose.local_rotations[root_], pose.local_rotations[middle_]);
+}
+
+LimbChain::Target LimbChain::target_of(const LimbGoal& goal, const LimbOptions& options, const Pose& pose) const {
+  const ParentFrame parent = parent_frame(goal.frame, pose);
+  const glm::dquat to_parent = glm::conjugate(parent.orientation);
+  const auto in_parent = [&](const glm::dvec3& p) { return goal.frame == GoalFrame::world ? to_parent * (p - parent.position) : p; };
+  Target target;
+  target.kind = goal.kind;
+  target.root_position = parent.root_position;
+  target.position = in_parent(goal.position);
+  target.pole = in_parent(options.swivel.pole);
+  target.aim_target = in_parent(goal.aim_target);
+  target.aim_axis = glm::normalize(goal.aim_axis);
+  target.end_now = pose.local_rotations[root_] * pose.local_rotations[middle_] * pose.local_rotations[end_];
+  const glm::dvec3 to_goal = target.position - target.root_position;
+  const double distance = glm::length(to_goal);
+  target.axis = distance > 1e-12 * reach_ ? to_goal / distance : glm::normalize(upper_ + lower_);
+  target.distance = softened(distance, options);
+  if (goal.kind == GoalKind::pose) {
+    target.end_goal = glm::normalize(goal.frame == GoalFrame::world ? to_parent * goal.orientation : goal.orientation);
+  } else if (goal.kind == GoalKind::aim) {
+    target.end_goal = aimed_from(target, target.position);
+  }
+  return target;
+}
+
+glm::dquat LimbChain::aimed_from(const Target& target, const glm::dvec3& end) const {
+  const glm::dvec3 to_target = target.aim_target - end;
+  if (glm::length(to_target) <= 1e-12 * reach_) return target.end_now;
+  return shortest_arc(target.end_now * target.aim_axis, glm::normalize(to_target)) * target.end_now;
+}
+
+// The wanted swivel, then the nearest feasible one; with the other hinge angle when the first allows
+// no swivel at all. Where the wanted swivel meets the limits and no arcs are asked for, the limits
+// are checked at that one rotation and the families along the swivel are not built.
+LimbChain::Placement LimbChain::place_at_reach(const Target& target, const HingeChoices& hinge,
+                                               const LimbOptions& options) const {
+  const bool enforce = options.enforce_limits;
+  const glm::dmat3 end_goal =
+      target.kind == GoalKind::position || !enforce || !end_bounds_.any() ? glm::dmat3(1.0) : glm::mat3_cast(target.end_goal);
+  Placement placed;
+  placed.wanted_swivel = detail::direction_of(options.swivel.angle);
+  SwivelSetup setup;
+  for (std::size_t choice = 0; choice < hinge.count && !placed.found; ++choice) {
+    placed.hinge = hinge.angles[choice];
+    placed.hinge_radians = hinge.radians[choice];
+    set_up_frame(placed.hinge, target.axis, setup);
+    placed.middle = setup.middle_rotation;
+    if (options.swivel.mode == SwivelMode::pole) placed.wanted_swivel = swivel_toward(target, setup);
+    if (options.swivel.mode != SwivelMode::automatic && !options.report_feasible_arcs) {
+      placed.root = turned_about(target.axis, placed.wanted_swivel, setup.swivel_zero);
+      if (!enforce || wanted_within_limits(placed.root, setup.middle_rotation, target.kind, target.end_goal)) {
+        placed.swivel = placed.wanted_swivel;
+        placed.found = true;
+        placed.as_wanted = options.swivel.mode != SwivelMode::pole;
+        continue;
+      }
+    }
+    if (enforce) add_swivel_limits(target.axis, target.kind, end_goal, setup, placed.constraints);
+    else setup.root_family = turned_about(target.axis, setup.swivel_zero);
+    if (options.swivel.mode != SwivelMode::automatic) {
+      const std::optional<Direction> nearest = detail::nearest_feasible(placed.constraints, placed.wanted_swivel);
+      placed.found = nearest.has_value();
+      placed.swivel = nearest.value_or(placed.wanted_swivel);
+      placed.as_wanted = options.swivel.mode != SwivelMode::pole && placed.found &&
+                         placed.swivel.c == placed.wanted_swivel.c && placed.swivel.s == placed.wanted_swivel.s;
+    } else {
+      placed.swivel = middle_of_longest_arc(placed.constraints, placed.found);
+    }
+    placed.root = setup.root_family.at(placed.swivel);
+  }
+  return placed;
+}
+
+// The swivel that turns the middle joint toward the pole.
+Direction LimbChain::swivel_toward(const Target& target, const SwivelSetup& setup) const {
+  const glm::dvec3 frame_z = glm::cross(target.axis, setup.frame_y);
+  const glm::dvec3 middle_at_zero = setup.swivel_zero * upper_;
+  const Direction middle_side = normalised(glm::dot(setup.frame_y, middle_at_zero), glm::dot(frame_z, middle_at_zero));
+  const glm::dvec3 to_pole = target.pole - target.root_position;
+  const Direction pole_side = normalised(glm::dot(setup.frame_y, to_pole), glm::dot(frame_z, to_pole));
+  return {dot(pole_side, middle_side), pole_side.s * middle_side.c - pole_side.c * middle_side.s};
+}
+
+// Where no swivel at the hinge angles reaching the goal's distance meets the limits: the in-limit
+// pose nearest the goal, an aim goal aiming from where the end then is.
+void LimbChain::place_nearest(Target& target, const HingeChoices& hinge, Placement& placed) const {
+  const bool reaching_tried = hinge.within_limits && (target.kind == GoalKind::position || !end_bounds_.any());
+  const Reach reach = nearest_in_limits(target.axis * target.distance, target.axis, placed.wanted_swivel, reaching_tried);
+  placed.root = reach.root;
+  placed.middle = hinge_rotation(hinge_axis_, reach.hinge);
+  placed.hinge = reach.hinge;
+  placed.hinge_radians = reach.hinge_radians;
+  placed.as_wanted = false;
+  placed.nearest = true;
+  if (target.kind == GoalKind::aim) {
+    target.end_goal = aimed_from(target, target.root_position + placed.root * (upper_ + placed.middle * lower_));
+  }
+}
+
 LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
                                         LimbRotations& rotations) const {
   LimbSolution solution;
@@ -419,129 +639,63 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
   }
   const Skeleton& skeleton = *skeleton_;
   const bool enforce = options.enforce_limits;
-  const ParentFrame parent = parent_frame(goal.frame, pose);
-  const glm::dquat to_parent = glm::conjugate(parent.orientation);
-  const auto point_in_parent = [&](const glm::dvec3& p) {
-    return goal.frame == GoalFrame::world ? to_parent * (p - parent.position) : p;
-  };
-  const glm::dvec3 goal_position = point_in_parent(goal.position);
-  const glm::dvec3 to_goal = goal_position - parent.root_position;
+  Target target = target_of(goal, options, pose);
+  const HingeChoices hinge = choose_hinge(target.distance, enforce);
+  Placement placed = place_at_reach(target, hinge, options);
+  if (enforce && !placed.found && end_circle_.hinge_count > 0) place_nearest(target, hinge, placed);
 
-  const glm::dquat& root_input = pose.local_rotations[root_];
-  const glm::dquat& middle_input = pose.local_rotations[middle_];
   const glm::dquat& end_input = pose.local_rotations[end_];
-  glm::dquat end_goal = identity_rotation;  // the end frame wanted, in the parent frame
-  if (goal.kind == GoalKind::pose) {
-    end_goal = glm::normalize(goal.frame == GoalFrame::world ? to_parent * goal.orientation : goal.orientation);
-  } else if (goal.kind == GoalKind::aim) {
-    const glm::dquat end_now = root_input * middle_input * end_input;
-    const glm::dvec3 axis_now = end_now * glm::normalize(goal.aim_axis);
-    const glm::dvec3 aim_direction = glm::normalize(point_in_parent(goal.aim_target) - goal_position);
-    end_goal = shortest_arc(axis_now, aim_direction) * end_now;
-  }
-  const glm::dmat3 end_goal_matrix =
-      goal.kind == GoalKind::position || !enforce || !end_bounds_.any() ? glm::dmat3(1.0) : glm::mat3_cast(end_goal);
-
-  const double distance = glm::length(to_goal);
-  const glm::dvec3 goal_axis = distance > 1e-12 * reach_ ? to_goal / distance : glm::normalize(upper_ + lower_);
-  const HingeChoices hinge = choose_hinge(softened(distance, options), enforce);
-
-  // The wanted swivel, then the nearest feasible one; with the other hinge angle when the first
-  // allows no swivel at all. Where the wanted swivel meets the limits and no arcs are asked for,
-  // the limits are checked at that one rotation and the families along the swivel are not built.
-  Direction wanted_swivel = detail::direction_of(options.swivel.angle);
-  SwivelSetup setup;
-  detail::ConstraintSet constraints;
-  Direction hinge_angle;
-  double hinge_radians = 0.0;
-  Direction swivel;
-  glm::dmat3 root_matrix(1.0);
-  bool swivel_feasible = false;
-  bool swivel_as_wanted = false;
-  for (std::size_t choice = 0; choice < hinge.count && !swivel_feasible; ++choice) {
-    hinge_angle = hinge.angles[choice];
-    hinge_radians = hinge.radians[choice];
-    set_up_frame(hinge_angle, goal_axis, setup);
-    if (options.swivel.mode == SwivelMode::pole) {
-      const glm::dvec3 frame_z = glm::cross(goal_axis, setup.frame_y);
-      const glm::dvec3 middle_at_zero = setup.swivel_zero * upper_;
-      const Direction middle_side = normalised(glm::dot(setup.frame_y, middle_at_zero), glm::dot(frame_z, middle_at_zero));
-      const glm::dvec3 to_pole = point_in_parent(options.swivel.pole) - parent.root_position;
-      const Direction pole_side = normalised(glm::dot(setup.frame_y, to_pole), glm::dot(frame_z, to_pole));
-      wanted_swivel = {dot(pole_side, middle_side), pole_side.s * middle_side.c - pole_side.c * middle_side.s};
-    }
-    if (options.swivel.mode != SwivelMode::automatic && !options.report_feasible_arcs) {
-      root_matrix = turned_about(goal_axis, wanted_swivel, setup.swivel_zero);
-      if (!enforce || wanted_within_limits(root_matrix, setup.middle_rotation, goal.kind, end_goal)) {
-        swivel = wanted_swivel;
-        swivel_feasible = true;
-        swivel_as_wanted = options.swivel.mode != SwivelMode::pole;
-        continue;
-      }
-    }
-    if (enforce) add_swivel_limits(goal_axis, goal.kind, end_goal_matrix, setup, constraints);
-    else setup.root_family = turned_about(goal_axis, setup.swivel_zero);
-    if (options.swivel.mode != SwivelMode::automatic) {
-      const std::optional<Direction> nearest = detail::nearest_feasible(constraints, wanted_swivel);
-      swivel_feasible = nearest.has_value();
-      swivel = nearest.value_or(wanted_swivel);
-      swivel_as_wanted = options.swivel.mode != SwivelMode::pole && swivel_feasible &&
-                         swivel.c == wanted_swivel.c && swivel.s == wanted_swivel.s;
-    } else {
-      // Automatic: the middle of the longest feasible arc.
-      const detail::ArcSet arcs = constraints.empty() ? detail::ArcSet{{detail::Arc{{}, {}, true}}, 1}
-                                                      : detail::feasible_arcs(constraints);
-      swivel_feasible = arcs.count > 0;
-      swivel = Direction{};
-      if (swivel_feasible && !arcs.arcs[0].full) {
-        const detail::Arc* longest = &arcs.arcs[0];
-        for (std::size_t i = 1; i < arcs.count; ++i) {
-          if (detail::arc_length(arcs.arcs[i]) > detail::arc_length(*longest)) longest = &arcs.arcs[i];
-        }
-        swivel = detail::direction_of(detail::angle_of(longest->start) + 0.5 * detail::arc_length(*longest));
-      }
-    }
-    root_matrix = setup.root_family.at(swivel);
-  }
-  if (options.report_feasible_arcs) solution.swivel_constraints = constraints;
-
-  rotations.root = glm::quat_cast(root_matrix);  // unit to rounding: an orthonormal matrix
-  rotations.middle = setup.middle_rotation;
-  rotations.end = goal.kind == GoalKind::position ? end_input : glm::conjugate(rotations.root * rotations.middle) * end_goal;
-  if (enforce) {  // where no feasible swivel or hinge angle exists, each joint is clamped into its limits
-    if (goal.kind == GoalKind::position || !swivel_feasible) {
-      rotations.end = clamp_to_limits(skeleton.limits()[end_], rotations.end);
-    }
-    if (!swivel_feasible) rotations.root = clamp_to_limits(skeleton.limits()[root_], rotations.root);
+  rotations.root = glm::quat_cast(placed.root);  // unit to rounding: an orthonormal matrix
+  rotations.middle = placed.middle;
+  rotations.end = goal.kind == GoalKind::position ? end_input : glm::conjugate(rotations.root * rotations.middle) * target.end_goal;
+  if (enforce) {  // the end where it cannot meet the goal, and every joint where no hinge angle is allowed
+    if (goal.kind == GoalKind::position || !placed.found) rotations.end = clamp_to_limits(skeleton.limits()[end_], rotations.end);
+    if (!placed.found && !placed.nearest) rotations.root = clamp_to_limits(skeleton.limits()[root_], rotations.root);
     if (!hinge.within_limits) rotations.middle = clamp_to_limits(skeleton.limits()[middle_], rotations.middle);
   }
+  if (placed.nearest && options.report_feasible_arcs) {  // the arcs about the limb's own root-to-end line
+    const glm::dvec3 end_axis = glm::normalize(placed.root * (upper_ + placed.middle * lower_));
+    SwivelSetup setup;
+    set_up_frame(placed.hinge, end_axis, setup);
+    const glm::dmat3 end_frame = glm::mat3_cast(rotations.root * rotations.middle * rotations.end);
+    add_swivel_limits(end_axis, goal.kind, end_frame, setup, placed.constraints);
+  }
+  if (options.report_feasible_arcs) solution.swivel_constraints = placed.constraints;
   if (options.weight < 1.0) {
-    rotations.root = glm::slerp(root_input, rotations.root, options.weight);
-    rotations.middle = glm::slerp(middle_input, rotations.middle, options.weight);
+    rotations.root = glm::slerp(pose.local_rotations[root_], rotations.root, options.weight);
+    rotations.middle = glm::slerp(pose.local_rotations[middle_], rotations.middle, options.weight);
     rotations.end = glm::slerp(end_input, rotations.end, options.weight);
   }
-
-  const glm::dvec3 end_position = parent.root_position + rotations.root * (upper_ + rotations.middle * lower_);
-  solution.residual = glm::length(end_position - goal_position);
-  const glm::dquat end_frame = rotations.root * rotations.middle * rotations.end;
-  if (goal.kind == GoalKind::pose) {
-    solution.orientation_residual = angle_between(end_frame, end_goal);
-  } else if (goal.kind == GoalKind::aim) {
-    solution.orientation_residual = angle_between(end_frame * glm::normalize(goal.aim_axis),
-                                                  point_in_parent(goal.aim_target) - end_position);
-  }
-  // Enforced limits hold by construction, or by clamping; a blend or unenforced limits need the check.
-  solution.limits_met = enforce && options.weight == 1.0
+  measure(target, rotations, solution);
+  // Enforced limits hold by construction, or by clamping; a blend, unenforced limits or a pose on
+  // the limits' boundary need the check.
+  solution.limits_met = enforce && options.weight == 1.0 && !placed.nearest
                             ? true
                             : within_limits(skeleton.limits()[root_], rotations.root) &&
                                   within_limits(skeleton.limits()[middle_], rotations.middle) &&
                                   within_limits(skeleton.limits()[end_], rotations.end);
-  solution.reached = solution.residual <= options.tolerance * reach_ &&
-                     solution.orientation_residual <= options.tolerance &&
-                     (!enforce || (swivel_feasible && hinge.within_limits && solution.limits_met));
-  solution.swivel = swivel_as_wanted ? wrapped_angle(options.swivel.angle) : detail::angle_of(swivel);
-  solution.hinge_angle = hinge_radians;
+  solution.reached = solution.residual <= options.tolerance * reach_ && solution.orientation_residual <= options.tolerance &&
+                     (!enforce || ((placed.found || placed.nearest) && hinge.within_limits && solution.limits_met));
+  if (placed.nearest || options.weight < 1.0) {
+    solution.swivel = swivel_of(rotations.root, rotations.middle);
+  } else {
+    solution.swivel = placed.as_wanted ? wrapped_angle(options.swivel.angle) : detail::angle_of(placed.swivel);
+  }
+  solution.swivel_feasible = enforce && options.weight == 1.0 && solution.limits_met && (placed.found || placed.nearest);
+  solution.hinge_angle = placed.hinge_radians;
   return solution;
+}
+
+// The residuals of the rotations against the target.
+void LimbChain::measure(const Target& target, const LimbRotations& rotations, LimbSolution& solution) const {
+  const glm::dvec3 end_position = target.root_position + rotations.root * (upper_ + rotations.middle * lower_);
+  solution.residual = glm::length(end_position - target.position);
+  const glm::dquat end_frame = rotations.root * rotations.middle * rotations.end;
+  if (target.kind == GoalKind::pose) {
+    solution.orientation_residual = angle_between(end_frame, target.end_goal);
+  } else if (target.kind == GoalKind::aim) {
+    solution.orientation_residual = angle_between(end_frame * target.aim_axis, target.aim_target - end_position);
+  }
 }
 
 std::optional<SwivelArcs> LimbSolution::feasible_arcs() const {
@@ -552,9 +706,20 @@ std::optional<SwivelArcs> LimbSolution::feasible_arcs() const {
     return result;
   }
   const detail::ArcSet arcs = detail::feasible_arcs(*swivel_constraints);
+  bool holds_swivel = false;
   for (std::size_t i = 0; i < arcs.count; ++i) {
     const double start = arcs.arcs[i].full ? -pi : detail::angle_of(arcs.arcs[i].start);
     result.arcs[result.count++] = {start, start + detail::arc_length(arcs.arcs[i])};
+    const double past_start = std::remainder(swivel - start, 2 * pi);
+    holds_swivel |= (past_start >= -1e-9 ? past_start : past_start + 2 * pi) <= detail::arc_length(arcs.arcs[i]) + 1e-9;
+  }
+  // A pose at a limit may have a single feasible swivel, its own, which rounding can lose.
+  if (swivel_feasible && !holds_swivel && result.count < result.arcs.size()) {
+    SwivelArc* at = result.arcs.begin();
+    while (at != result.arcs.begin() + result.count && at->start < swivel) ++at;
+    std::move_backward(at, result.arcs.begin() + result.count, result.arcs.begin() + result.count + 1);
+    *at = {swivel, swivel};
+    ++result.count;
   }
   return result;
 }

@@ -104,3 +104,18 @@ TEST_CASE("free axes do not excuse a limited one") {
   knee[Axis::x] = AngleRange{0.0, 3.0};
   CHECK_FALSE(within_limits(knee, rotation_from_euler({-0.2, 0, 0})));
 }
+
+TEST_CASE("at gimbal lock a rotation is within limits when some split of x and z fits") {
+  JointLimits x_only;
+  x_only[Axis::x] = AngleRange{-0.5, 1.0};
+  // Rx(0.8) Ry(pi/2) Rz(0.9) is Rx(1.7) Ry(pi/2): x = 0.8 fits, with the free z taking the rest.
+  CHECK(within_limits(x_only, rotation_from_euler({0.8, pi / 2, 0.9})));
+  CHECK(within_limits(x_only, rotation_from_euler({0.8, -pi / 2, -2.9})));
+  JointLimits both;
+  both[Axis::x] = AngleRange{-0.5, 1.0};
+  both[Axis::z] = AngleRange{0.0, 0.5};
+  CHECK(within_limits(both, rotation_from_euler({0.9, pi / 2, 0.4})));         // x + z = 1.3 <= 1.5
+  CHECK_FALSE(within_limits(both, rotation_from_euler({1.2, pi / 2, 0.4})));  // x + z = 1.6: no split fits
+  CHECK(within_limits(both, rotation_from_euler({-0.5, -pi / 2, 0.5})));       // z - x = 1.0 <= 1.0
+  CHECK_FALSE(within_limits(both, rotation_from_euler({-0.5, -pi / 2, 0.6})));
+}

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <span>
 
 #include <catch2/catch.hpp>
 
@@ -203,6 +204,70 @@ TEST_CASE("swivel 0 bends the limb the way it bends at rest", "[limb]") {
   CHECK(middle_side(leg, world_of(skeleton, pose)).z > 0.99);  // the knee points forward
 }
 
+TEST_CASE("psi = 0 puts the hinge axis in the plane of the root-to-goal line and its rest direction", "[limb]") {
+  std::mt19937_64 random(41);
+  for (Limb limb : all_limbs) {
+    const LimbChain chain = chain_of(limb);
+    const Skeleton& skeleton = chain.skeleton();
+    const glm::dvec3 root = skeleton.rest_centres()[chain.root_joint()];
+    for (bool limits : {false, true}) {
+      for (int trial = 0; trial < 500; ++trial) {
+        LimbGoal goal;
+        goal.position = world_of(skeleton, random_limb_pose(chain, random)).positions[chain.end_joint()] -
+                        random_limb_pose(chain, random).root_translation;
+        Pose pose(skeleton);
+        goal.position = world_of(skeleton, pose).positions[chain.root_joint()] +
+                        (goal.position - root) * uniform(random, 0.2, 1.0);
+        LimbOptions options;
+        options.enforce_limits = limits;
+        options.swivel.mode = SwivelMode::angle;
+        options.swivel.angle = 0.0;
+        const LimbSolution solution = chain.solve(goal, options, pose);
+        if (!solution.reached || solution.swivel != 0.0) continue;
+        // The hinge axis in the root's parent frame, against the rest hinge axis less its part along root->goal.
+        const glm::dvec3 axis = glm::normalize(goal.position - root);
+        const glm::dvec3 hinge = pose.local_rotations[chain.root_joint()] * chain.hinge_axis();
+        const glm::dvec3 rest = glm::normalize(chain.hinge_axis() - glm::dot(chain.hinge_axis(), axis) * axis);
+        CHECK(glm::dot(glm::cross(rest, hinge), axis) == Approx(0.0).margin(1e-9));
+        CHECK(glm::dot(rest, hinge) > 0.0);
+      }
+    }
+  }
+}
+
+TEST_CASE("a swivel angle puts the middle joint in one place, with limits or without", "[limb]") {
+  std::mt19937_64 random(42);
+  for (Limb limb : all_limbs) {
+    const LimbChain chain = chain_of(limb);
+    const Skeleton& skeleton = chain.skeleton();
+    int compared = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+      LimbGoal goal;
+      goal.frame = GoalFrame::chain_parent;
+      goal.position = skeleton.rest_offsets()[chain.root_joint()] +
+                      glm::dvec3(uniform(random, -1, 1), uniform(random, -1, 1), uniform(random, -1, 1)) * chain.max_reach();
+      LimbOptions options;
+      options.swivel.mode = SwivelMode::angle;
+      options.swivel.angle = uniform(random, -pi, pi);
+      Pose free_pose(skeleton);
+      Pose limited_pose(skeleton);
+      options.enforce_limits = false;
+      const LimbSolution free = chain.solve(goal, options, free_pose);
+      options.enforce_limits = true;
+      const LimbSolution limited = chain.solve(goal, options, limited_pose);
+      // Each reports the swivel its pose has.
+      CHECK(free.swivel == Approx(chain.swivel(free_pose)).margin(1e-9));
+      CHECK(limited.swivel == Approx(chain.swivel(limited_pose)).margin(1e-9));
+      if (!free.reached || !limited.reached || limited.swivel != free.swivel || limited.hinge_angle != free.hinge_angle) continue;
+      const glm::dvec3 free_middle = world_of(skeleton, free_pose).positions[chain.middle_joint()];
+      const glm::dvec3 limited_middle = world_of(skeleton, limited_pose).positions[chain.middle_joint()];
+      CHECK(glm::length(free_middle - limited_middle) < 1e-9 * skeleton.body_height());
+      ++compared;
+    }
+    CHECK(compared > 200);
+  }
+}
+
 TEST_CASE("an explicit swivel angle is kept when feasible and reported", "[limb]") {
   const LimbChain arm = chain_of(Limb::left_arm);
   const Skeleton& skeleton = arm.skeleton();
@@ -339,10 +404,18 @@ TEST_CASE("a goal the limits cannot meet is not reached and the pose stays withi
   const LimbSolution solution = arm.solve(goal, options, pose);
   CHECK(solution.status == LimbStatus::solved);
   CHECK_FALSE(solution.reached);
-  CHECK(solution.feasible_arcs().value().count == 0);
   CHECK(solution.limits_met);
   CHECK(limb_within_limits(arm, pose));
-  CHECK(std::isfinite(solution.residual));
+  CHECK(solution.residual == Approx(glm::length(world_of(skeleton, pose).positions[arm.end_joint()] - goal.position)));
+  // The arcs are those of the limb as it is, about its own root-to-end line: its swivel is on one.
+  const SwivelArcs arcs = solution.feasible_arcs().value();
+  REQUIRE(arcs.count >= 1);
+  bool on_an_arc = false;
+  for (const SwivelArc& arc : std::span(arcs.arcs).first(arcs.count)) {
+    const double past_start = std::remainder(solution.swivel - arc.start, 2 * pi);
+    on_an_arc |= (past_start >= -1e-9 ? past_start : past_start + 2 * pi) <= arc.end - arc.start + 1e-9;
+  }
+  CHECK(on_an_arc);
 }
 
 TEST_CASE("aim goals point the axis at the target", "[limb]") {

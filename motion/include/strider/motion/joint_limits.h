@@ -45,7 +45,8 @@ glm::dvec3 alternate_euler(const glm::dvec3& euler_xyz);
 
 // Whether the Euler angles of `rotation` lie within every limited axis, each range widened by
 // `tolerance` radians and each angle taken modulo 2*pi. The angles are those of euler_from_rotation;
-// where y's range reaches past +-pi/2, the alternate triple may fit instead.
+// where y's range reaches past +-pi/2, the alternate triple may fit instead; at gimbal lock (y at
+// +-pi/2, where only x + z or z - x is fixed), any x and z that make the rotation.
 bool within_limits(const JointLimits& limits, const glm::dquat& rotation, double tolerance = 1e-9);
 
 }  // namespace strider::motion

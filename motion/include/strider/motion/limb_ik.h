@@ -8,11 +8,19 @@
 // pose's root) or in the limb root's parent frame (the frame the root's local rotation is in).
 //
 // The hinge angle follows from the root-to-goal distance in closed form. What is left is the
-// swivel angle psi of the middle joint about the root->goal axis. psi = 0 is the swivel at which the
-// hinge axis lies closest to its rest direction, so the bent limb lies in the plane it bends in at
-// rest (a knee points forward, an elbow back); psi grows by the right-hand rule about root->goal.
+// swivel angle psi of the middle joint about the line from the root to the end joint (to the goal,
+// where it is reached). psi = 0 where the hinge axis lies in the plane of that line and the hinge
+// axis's rest direction (the limb root unturned, in its parent's frame), on the rest direction's side:
+// the hinge axis as near its rest direction as the line allows, so that the bent limb lies in the
+// plane it bends in at rest (a knee points forward, an elbow back). Where the rest hinge axis lies
+// along the line, the limb's rest direction (root to end at rest) stands in for it. psi grows by the
+// right-hand rule about root->end. psi = 0 depends on the limb's geometry and the line alone, not on
+// limits or on the input pose.
 // Joint limits (joint_limits.h) become feasible psi arcs, found in closed form: every limit boundary
-// is an equation a*cos(psi) + b*sin(psi) + c = 0.
+// is an equation a*cos(psi) + b*sin(psi) + c = 0. The solver reads each limit on the Euler branch
+// y in [-pi/2, pi/2] (reach_boundary.h's EulerBox). A goal that no in-limit pose reaches gets the
+// in-limit pose whose end is nearest it (reach_boundary.h), and, for pose and aim goals, its end
+// frame as the goal's where the end's limits allow.
 
 #include <array>
 #include <cstddef>
@@ -27,6 +35,7 @@
 #include <glm/vec3.hpp>
 
 #include "strider/motion/detail/circle_constraints.h"
+#include "strider/motion/detail/reach_boundary.h"
 #include "strider/motion/pose.h"
 #include "strider/motion/result.h"
 #include "strider/motion/skeleton.h"
@@ -102,12 +111,15 @@ struct LimbSolution {
   bool limits_met = true;    // the pose respects every limit of the three joints (when enforced)
   double residual = 0.0;     // distance from the end joint to the goal position, model units
   double orientation_residual = 0.0;  // radians between the end frame and a pose or aim goal's
-  double swivel = 0.0;       // the chosen psi, radians in (-pi, pi]
+  double swivel = 0.0;       // the psi of the pose written, radians in (-pi, pi]
   double hinge_angle = 0.0;  // the middle joint's rotation about its hinge axis, radians
+  bool swivel_feasible = false;  // enforced limits hold at `swivel`, about the constraints' line
   std::optional<detail::ConstraintSet> swivel_constraints;  // with report_feasible_arcs: the limits along psi
 
-  // The psi arcs where all enforced limits hold, in closed form: none when the limits cannot be met,
-  // one of 2*pi when every psi is feasible; nothing unless the solve had report_feasible_arcs.
+  // The psi arcs, about the root-to-end line of the pose written (the root-to-goal line where the goal
+  // is reached), at its hinge angle, where all enforced limits hold, in closed form: none when the
+  // limits cannot be met, one of 2*pi when every psi is feasible; nothing unless the solve had
+  // report_feasible_arcs. A pose within its limits has its swivel on one.
   std::optional<SwivelArcs> feasible_arcs() const;
 };
 
@@ -137,6 +149,10 @@ class LimbChain {
   bool solve_batch(std::span<const LimbGoal> goals, const LimbOptions& options, const Pose& pose,
                    std::span<LimbRotations> rotations, std::span<LimbSolution> solutions) const;
 
+  // The swivel angle of the limb in `pose`, as a solve reports it: of the middle joint's hinge axis
+  // about the line from the root to the end joint, from psi = 0 (the header's comment).
+  double swivel(const Pose& pose) const;
+
   const Skeleton& skeleton() const { return *skeleton_; }
   int root_joint() const { return root_; }
   int middle_joint() const { return middle_; }
@@ -151,17 +167,31 @@ class LimbChain {
  private:
   struct HingeChoices;
   struct ParentFrame;
+  struct Placement;
+  struct Reach;
   struct SwivelSetup;
+  struct Target;
 
   LimbChain() = default;
   ParentFrame parent_frame(GoalFrame frame, const Pose& pose) const;
   HingeChoices choose_hinge(double distance, bool enforce_limits) const;
   double softened(double distance, const LimbOptions& options) const;
+  double reach_at(const detail::Direction& hinge_angle) const;
+  glm::dvec3 swivel_reference(const glm::dvec3& axis) const;
+  double swivel_of(const glm::dquat& root, const glm::dquat& middle) const;
+  Reach nearest_in_limits(const glm::dvec3& goal, const glm::dvec3& goal_axis, const detail::Direction& wanted_swivel,
+                          bool reaching_tried) const;
   void set_up_frame(const detail::Direction& hinge_angle, const glm::dvec3& goal_axis, SwivelSetup& setup) const;
   void add_swivel_limits(const glm::dvec3& goal_axis, GoalKind kind, const glm::dmat3& end_goal, SwivelSetup& setup,
                          detail::ConstraintSet& constraints) const;
   bool wanted_within_limits(const glm::dmat3& root, const glm::dquat& middle, GoalKind kind,
                             const glm::dquat& end_goal) const;
+  Target target_of(const LimbGoal& goal, const LimbOptions& options, const Pose& pose) const;
+  glm::dquat aimed_from(const Target& target, const glm::dvec3& end) const;
+  Placement place_at_reach(const Target& target, const HingeChoices& hinge, const LimbOptions& options) const;
+  detail::Direction swivel_toward(const Target& target, const SwivelSetup& setup) const;
+  void place_nearest(Target& target, const HingeChoices& hinge, Placement& placed) const;
+  void measure(const Target& target, const LimbRotations& rotations, LimbSolution& solution) const;
   LimbSolution solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
                                LimbRotations& rotations) const;
 
@@ -182,6 +212,8 @@ class LimbChain {
   detail::Direction longest_hinge_;  // the hinge angle of the longest reach, atan2(c, b)
   double longest_hinge_angle_ = 0.0;
   double rest_side_ = 1.0;        // which of the two hinge solutions bends the way the rest pose does
+  detail::EulerBox root_box_;         // the root's limits, as nearest_in_limits reads them
+  detail::EndCircle end_circle_;      // the end's centre along the allowed hinge angles, root frame
   detail::LimitBounds root_bounds_;
   detail::LimitBounds end_bounds_;
   detail::ConstraintSet hinge_constraints_;  // the middle joint's limits along its hinge angle

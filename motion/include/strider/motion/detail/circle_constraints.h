@@ -28,6 +28,7 @@ struct Harmonic {
   double b;
   double c;
   double at(const Direction& d) const { return a * d.c + b * d.s + c; }
+  double slope(const Direction& d) const { return b * d.c - a * d.s; }  // d/d(angle)
 };
 
 // One limited axis: holds where lower >= 0 and upper >= 0, or, for ranges wider than pi, where
