@@ -1,6 +1,7 @@
 // bench_ik: the cost of one analytical solve of the Little humanoid's left arm (LimbChain::solve) for
-// position, pose and aim goals, the rate of solve_batch, and Orocos KDL's ChainIkSolverPos_LMA on the
-// same 7-joint arm and pose goals, with both solvers' success rates. Method: bench/README.md.
+// position, pose and aim goals and for goals no in-limit pose reaches, the rate of solve_batch, and
+// Orocos KDL's ChainIkSolverPos_LMA on the same 7-joint arm and pose goals, with both solvers' success
+// rates. Method: bench/README.md.
 
 #include <algorithm>
 #include <array>
@@ -111,6 +112,24 @@ Goals reachable_goals(const motion::LimbChain& chain, const motion::Pose& body) 
     goals.aim.push_back({.kind = GoalKind::aim, .frame = GoalFrame::chain_parent, .position = centre,
                          .aim_axis = aim_axis, .aim_target = centre + hand * aim_axis});
     goals.kdl_pose.push_back(kdl_frame(centre, hand));
+  }
+  return goals;
+}
+
+// Goals no in-limit pose of the arm reaches, in the chain-parent frame, a third of each kind: beyond
+// the longest reach, inside the shortest, and between them where the shoulder's limits keep the arm
+// from them (across the chest, behind the back).
+std::vector<motion::LimbGoal> unreachable_goals(const motion::LimbChain& chain, const motion::Pose& body) {
+  const glm::dvec3 root = chain.skeleton().rest_offsets()[chain.root_joint()];
+  std::vector<motion::LimbGoal> goals;
+  for (std::size_t i = 0; goals.size() < goal_count; ++i) {
+    const glm::dvec3 direction = glm::normalize(glm::dvec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)));
+    const std::array<double, 3> distances = {uniform(1.0, 2.0) * chain.max_reach(), uniform(0.0, 1.0) * chain.min_reach(),
+                                             uniform(chain.min_reach(), chain.max_reach())};
+    motion::LimbGoal goal{.kind = motion::GoalKind::position, .frame = motion::GoalFrame::chain_parent,
+                          .position = root + distances[goals.size() % 3] * direction};
+    motion::Pose pose = body;
+    if (!chain.solve(goal, motion::LimbOptions{}, pose).reached) goals.push_back(goal);
   }
   return goals;
 }
@@ -274,6 +293,7 @@ int main() {
   const motion::LimbChain chain = motion::LimbChain::build(motion::little_humanoid(), motion::Limb::left_arm).value();
   const motion::Pose body = leaning_body(chain);
   const Goals goals = reachable_goals(chain, body);
+  const std::vector<motion::LimbGoal> unreachable = unreachable_goals(chain, body);
 
   OurSolve position{chain, goals.position, game_options(true), body};
   OurSolve pose{chain, goals.pose, game_options(true), body};
@@ -281,6 +301,7 @@ int main() {
   OurSolve position_free{chain, goals.position, game_options(false), body};
   OurSolve pose_free{chain, goals.pose, game_options(false), body};
   OurSolve aim_free{chain, goals.aim, game_options(false), body};
+  OurSolve beyond{chain, unreachable, game_options(true), body};
   OurBatch batch{chain, goals.pose, game_options(true), body};
   KdlSolve kdl(chain, goals.kdl_pose);
 
@@ -294,6 +315,7 @@ int main() {
   variants.push_back(variant("ik_position_nolimits_ns", "LimbChain::solve, position goals, limits off", position_free));
   variants.push_back(variant("ik_pose_nolimits_ns", "LimbChain::solve, pose goals, limits off", pose_free));
   variants.push_back(variant("ik_aim_nolimits_ns", "LimbChain::solve, aim goals, limits off", aim_free));
+  variants.push_back(variant("ik_unreachable_ns", "LimbChain::solve, unreachable position goals, limits on", beyond));
   variants.push_back(variant("ik_batch_ns", "LimbChain::solve_batch of 1024 pose goals, limits on", batch));
   variants.push_back(variant("kdl_lma_pose_ns", "KDL ChainIkSolverPos_LMA::CartToJnt, pose goals, from zeros", kdl));
   time_interleaved(variants);
@@ -301,14 +323,15 @@ int main() {
   for (const Variant& v : variants) report(v);
   std::printf("pose goals met: ours %zu of %zu, KDL %zu of %zu (%.1f iterations per solve)\n", our_solved, goal_count,
               kdl_solved.met, goal_count, kdl_solved.mean_iterations);
-  std::printf("checksum %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", position.checksum, pose.checksum, aim.checksum,
-              position_free.checksum, pose_free.checksum, aim_free.checksum, batch.checksum, kdl.checksum);
+  std::printf("checksum %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", position.checksum, pose.checksum, aim.checksum,
+              position_free.checksum, pose_free.checksum, aim_free.checksum, beyond.checksum, batch.checksum, kdl.checksum);
 
   const double pose_ns = median_ns(variants, "ik_pose_ns");
   const double kdl_ns = median_ns(variants, "kdl_lma_pose_ns");
   std::printf("figure ik_position_ns %.1f ns\n", median_ns(variants, "ik_position_ns"));
   std::printf("figure ik_pose_ns %.1f ns\n", pose_ns);
   std::printf("figure ik_aim_ns %.1f ns\n", median_ns(variants, "ik_aim_ns"));
+  std::printf("figure ik_unreachable_ns %.1f ns\n", median_ns(variants, "ik_unreachable_ns"));
   std::printf("figure ik_batch_solves_per_s %.4g solves/s\n",
               static_cast<double>(goal_count) * 1e9 / median_ns(variants, "ik_batch_ns"));
   std::printf("figure kdl_lma_pose_ns %.0f ns\n", kdl_ns);

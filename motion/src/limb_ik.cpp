@@ -193,18 +193,19 @@ struct LimbChain::Reach {
   double distance = std::numeric_limits<double>::infinity();
 };
 
-// A goal seen from the limb root's parent frame.
+// A goal seen from the limb root's parent frame. Every field is set by target_of: the struct is
+// made on every solve, and default values would cost a block fill.
 struct LimbChain::Target {
-  GoalKind kind = GoalKind::position;
-  glm::dvec3 root_position{0.0};  // the root's centre
-  glm::dvec3 position{0.0};
-  glm::dvec3 axis{0.0};           // unit, from the root to the goal
-  double distance = 0.0;          // to the goal, softened
-  glm::dvec3 pole{0.0};
-  glm::dvec3 aim_target{0.0};
-  glm::dvec3 aim_axis{0.0};       // unit, in the end's frame
-  glm::dquat end_now{1.0, 0.0, 0.0, 0.0};   // the input pose's end frame
-  glm::dquat end_goal{1.0, 0.0, 0.0, 0.0};  // pose and aim goals: the end frame wanted
+  GoalKind kind;
+  glm::dvec3 root_position;  // the root's centre
+  glm::dvec3 position;
+  glm::dvec3 axis;           // unit, from the root to the goal
+  double distance;           // to the goal, softened
+  glm::dvec3 pole;           // pole swivels
+  glm::dvec3 aim_target;     // aim goals
+  glm::dvec3 aim_axis;       // aim goals: unit, in the end's frame
+  glm::dquat end_now;        // aim goals: the input pose's end frame
+  glm::dquat end_goal;       // pose and aim goals: the end frame wanted
 };
 
 // Where a solve puts the limb, before its end is turned.
@@ -486,7 +487,11 @@ LimbChain::Reach LimbChain::nearest_in_limits(const glm::dvec3& goal, const glm:
   // Along the hinge, pointing the limb at the goal misses it by |reach - distance|: least where the
   // reach is the distance, or is longest or shortest, or at an end of the hinge's range.
   const double distance = glm::length(goal);
-  std::array<std::pair<double, Direction>, 4 + 2 * detail::max_arcs> hinges{};
+  struct Aimed {
+    double miss;
+    Direction hinge;
+  };
+  std::array<Aimed, 4 + 2 * detail::max_arcs> hinges;
   std::size_t count = 0;
   const auto consider = [&](const Direction& hinge) {
     const double miss = std::abs(reach_at(hinge) - distance);
@@ -504,14 +509,14 @@ LimbChain::Reach LimbChain::nearest_in_limits(const glm::dvec3& goal, const glm:
     consider(end_circle_.hinges[i].upper_end);
   }
   std::sort(hinges.begin(), hinges.begin() + static_cast<std::ptrdiff_t>(count),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+            [](const Aimed& a, const Aimed& b) { return a.miss < b.miss; });
   SwivelSetup setup;
   detail::ConstraintSet constraints;
-  for (std::size_t i = 0; i < count; ++i) {
-    set_up_frame(hinges[i].second, goal_axis, setup);
+  for (const Aimed& aimed : std::span(hinges).first(count)) {
+    set_up_frame(aimed.hinge, goal_axis, setup);
     add_swivel_limits(goal_axis, GoalKind::position, glm::dmat3(1.0), setup, constraints);
     if (const auto swivel = detail::nearest_feasible(constraints, wanted_swivel)) {
-      return {setup.root_family.at(*swivel), hinges[i].second, detail::angle_of(hinges[i].second), hinges[i].first};
+      return {setup.root_family.at(*swivel), aimed.hinge, detail::angle_of(aimed.hinge), aimed.miss};
     }
   }
   return best;
@@ -532,7 +537,7 @@ double LimbChain::swivel(const Pose& pose) const {
   return swivel_of(pose.local_rotations[root_], pose.local_rotations[middle_]);
 }
 
-LimbChain::Target LimbChain::target_of(const LimbGoal& goal, const LimbOptions& options, const Pose& pose) const {
+inline LimbChain::Target LimbChain::target_of(const LimbGoal& goal, const LimbOptions& options, const Pose& pose) const {
   const ParentFrame parent = parent_frame(goal.frame, pose);
   const glm::dquat to_parent = glm::conjugate(parent.orientation);
   const auto in_parent = [&](const glm::dvec3& p) { return goal.frame == GoalFrame::world ? to_parent * (p - parent.position) : p; };
@@ -540,23 +545,25 @@ LimbChain::Target LimbChain::target_of(const LimbGoal& goal, const LimbOptions& 
   target.kind = goal.kind;
   target.root_position = parent.root_position;
   target.position = in_parent(goal.position);
-  target.pole = in_parent(options.swivel.pole);
-  target.aim_target = in_parent(goal.aim_target);
-  target.aim_axis = glm::normalize(goal.aim_axis);
-  target.end_now = pose.local_rotations[root_] * pose.local_rotations[middle_] * pose.local_rotations[end_];
+  target.pole = options.swivel.mode == SwivelMode::pole ? in_parent(options.swivel.pole) : glm::dvec3(0.0);
+  const bool aim = goal.kind == GoalKind::aim;
+  target.aim_target = aim ? in_parent(goal.aim_target) : glm::dvec3(0.0);
+  target.aim_axis = aim ? glm::normalize(goal.aim_axis) : glm::dvec3(0.0);
+  target.end_now = aim ? pose.local_rotations[root_] * pose.local_rotations[middle_] * pose.local_rotations[end_] : identity_rotation;
   const glm::dvec3 to_goal = target.position - target.root_position;
   const double distance = glm::length(to_goal);
   target.axis = distance > 1e-12 * reach_ ? to_goal / distance : glm::normalize(upper_ + lower_);
   target.distance = softened(distance, options);
+  target.end_goal = identity_rotation;
   if (goal.kind == GoalKind::pose) {
     target.end_goal = glm::normalize(goal.frame == GoalFrame::world ? to_parent * goal.orientation : goal.orientation);
-  } else if (goal.kind == GoalKind::aim) {
+  } else if (aim) {
     target.end_goal = aimed_from(target, target.position);
   }
   return target;
 }
 
-glm::dquat LimbChain::aimed_from(const Target& target, const glm::dvec3& end) const {
+inline glm::dquat LimbChain::aimed_from(const Target& target, const glm::dvec3& end) const {
   const glm::dvec3 to_target = target.aim_target - end;
   if (glm::length(to_target) <= 1e-12 * reach_) return target.end_now;
   return shortest_arc(target.end_now * target.aim_axis, glm::normalize(to_target)) * target.end_now;
@@ -565,7 +572,7 @@ glm::dquat LimbChain::aimed_from(const Target& target, const glm::dvec3& end) co
 // The wanted swivel, then the nearest feasible one; with the other hinge angle when the first allows
 // no swivel at all. Where the wanted swivel meets the limits and no arcs are asked for, the limits
 // are checked at that one rotation and the families along the swivel are not built.
-LimbChain::Placement LimbChain::place_at_reach(const Target& target, const HingeChoices& hinge,
+inline LimbChain::Placement LimbChain::place_at_reach(const Target& target, const HingeChoices& hinge,
                                                const LimbOptions& options) const {
   const bool enforce = options.enforce_limits;
   const glm::dmat3 end_goal =
@@ -660,7 +667,10 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
     const glm::dmat3 end_frame = glm::mat3_cast(rotations.root * rotations.middle * rotations.end);
     add_swivel_limits(end_axis, goal.kind, end_frame, setup, placed.constraints);
   }
-  if (options.report_feasible_arcs) solution.swivel_constraints = placed.constraints;
+  if (options.report_feasible_arcs) {
+    solution.has_swivel_constraints = true;
+    solution.swivel_constraints = placed.constraints;
+  }
   if (options.weight < 1.0) {
     rotations.root = glm::slerp(pose.local_rotations[root_], rotations.root, options.weight);
     rotations.middle = glm::slerp(pose.local_rotations[middle_], rotations.middle, options.weight);
@@ -687,7 +697,7 @@ LimbSolution LimbChain::solve_rotations(const LimbGoal& goal, const LimbOptions&
 }
 
 // The residuals of the rotations against the target.
-void LimbChain::measure(const Target& target, const LimbRotations& rotations, LimbSolution& solution) const {
+inline void LimbChain::measure(const Target& target, const LimbRotations& rotations, LimbSolution& solution) const {
   const glm::dvec3 end_position = target.root_position + rotations.root * (upper_ + rotations.middle * lower_);
   solution.residual = glm::length(end_position - target.position);
   const glm::dquat end_frame = rotations.root * rotations.middle * rotations.end;
@@ -699,13 +709,13 @@ void LimbChain::measure(const Target& target, const LimbRotations& rotations, Li
 }
 
 std::optional<SwivelArcs> LimbSolution::feasible_arcs() const {
-  if (!swivel_constraints) return std::nullopt;
+  if (!has_swivel_constraints) return std::nullopt;
   SwivelArcs result;
-  if (swivel_constraints->empty()) {
+  if (swivel_constraints.empty()) {
     result.arcs[result.count++] = {-pi, pi};
     return result;
   }
-  const detail::ArcSet arcs = detail::feasible_arcs(*swivel_constraints);
+  const detail::ArcSet arcs = detail::feasible_arcs(swivel_constraints);
   bool holds_swivel = false;
   for (std::size_t i = 0; i < arcs.count; ++i) {
     const double start = arcs.arcs[i].full ? -pi : detail::angle_of(arcs.arcs[i].start);

@@ -253,12 +253,13 @@ struct Stretch {
   double upper;
   Direction lower_end;
   Direction upper_end;
-  Ball ball{};  // around the end's centre along the stretch
 };
 
+// Unset until near_stretches fills them: the search keeps one for each hinge interval.
 struct Stretches {
-  std::array<Stretch, 4> items{};
-  std::size_t count = 0;
+  std::array<Stretch, 4> items;
+  std::array<Ball, 4> balls;  // around the end's centre along each stretch
+  std::size_t count;
 
   // A window of angles, within the hinge angles of `within`.
   void add_within(const Stretch& window, const AngleInterval& within) {
@@ -353,10 +354,10 @@ class Search {
     for (std::size_t i = 0; i < end_.hinge_count; ++i) {
       const Stretches& near = near_stretches(i);
       for (std::size_t k = 0; k < near.count; ++k) {
-        const Stretch& stretch = near.items[k];
-        const double bound = std::sqrt(square_distance_to(arc, stretch.ball.centre)) - stretch.ball.radius;
+        const Ball& ball = near.balls[k];
+        const double bound = std::sqrt(square_distance_to(arc, ball.centre)) - ball.radius;
         if (bound > 0.0 && bound * bound >= best_.squared) continue;
-        along_hinge(arc, distance, stretch);
+        along_hinge(arc, distance, near.items[k]);
       }
     }
   }
@@ -392,12 +393,12 @@ class Search {
     if (!std::isfinite(best) || reach_amplitude_ < 1e-12 * reach_square_.c) {
       const double reach = std::sqrt(reach_square_.c);
       if (!std::isfinite(best) || (reach >= nearest && reach <= farthest)) result.items[result.count++] = whole;
-      return result;
+      return with_balls(result);
     }
     // reach^2 = c0 + amplitude cos(theta - phase), between nearest^2 and farthest^2.
     const double highest = (farthest * farthest - reach_square_.c) / reach_amplitude_;
     const double lowest = (nearest * nearest - reach_square_.c) / reach_amplitude_;
-    if (highest < -1.0 || lowest > 1.0) return result;
+    if (highest < -1.0 || lowest > 1.0) return result;  // no stretch
     const auto off_phase = [this](double angle, double cosine, double sign) {
       const double sine = sign * std::sqrt(std::max(0.0, 1.0 - cosine * cosine));
       const Direction& phase = reach_phase_direction_;
@@ -417,8 +418,12 @@ class Search {
       result.add_within({inner_after, outer_after, inner_after_end, outer_after_end}, hinges);
       result.add_within({outer_before, inner_before, outer_before_end, inner_before_end}, hinges);
     }
-    for (std::size_t k = 0; k < result.count; ++k) result.items[k].ball = end_ball(result.items[k]);
-    return result;
+    return with_balls(result);
+  }
+
+  Stretches& with_balls(Stretches& stretches) const {
+    for (std::size_t k = 0; k < stretches.count; ++k) stretches.balls[k] = end_ball(stretches.items[k]);
+    return stretches;
   }
 
   // The ball around the end's centre along a stretch.
@@ -519,12 +524,12 @@ class Search {
   double reach_amplitude_;
   double reach_phase_;
   Direction reach_phase_direction_;
-  std::array<Stretches, max_arcs> near_{};
+  std::array<Stretches, max_arcs> near_;
   std::array<double, max_arcs> near_for_{};  // the best squared distance near_ was found for
   static constexpr std::size_t grid_size = 64;  // the grid's spacing, 2 pi / 64, is below max_sample_spacing
   static const std::array<Direction, grid_size> grid_;
   std::array<Sample, 256> samples_;
-  std::array<Direction, 4 * max_arcs> probes_;
+  std::array<Direction, 8> probes_;
   std::size_t probe_count_ = 0;
   Candidate best_;
 };

@@ -114,7 +114,8 @@ struct LimbSolution {
   double swivel = 0.0;       // the psi of the pose written, radians in (-pi, pi]
   double hinge_angle = 0.0;  // the middle joint's rotation about its hinge axis, radians
   bool swivel_feasible = false;  // enforced limits hold at `swivel`, about the constraints' line
-  std::optional<detail::ConstraintSet> swivel_constraints;  // with report_feasible_arcs: the limits along psi
+  bool has_swivel_constraints = false;  // with report_feasible_arcs
+  detail::ConstraintSet swivel_constraints;  // then: the limits along psi
 
   // The psi arcs, about the root-to-end line of the pose written (the root-to-goal line where the goal
   // is reached), at its hinge angle, where all enforced limits hold, in closed form: none when the

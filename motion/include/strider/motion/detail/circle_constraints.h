@@ -36,7 +36,7 @@ struct Harmonic {
 struct AxisConstraint {
   Harmonic lower;
   Harmonic upper;
-  bool either = false;
+  bool either;  // unset until assigned: sets of these are made on every solve
   bool holds(const Direction& d) const;
 };
 
