@@ -297,6 +297,7 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::st
   chain.end_bounds_ = detail::LimitBounds::of(s.limits()[chain.end_]);
   chain.hinge_arcs_ = detail::feasible_arcs(chain.hinge_constraints_);
   chain.root_box_ = detail::EulerBox::of(s.limits()[chain.root_]);
+  chain.end_box_ = detail::EulerBox::of(s.limits()[chain.end_]);
   chain.end_circle_ = detail::EndCircle::of(chain.upper_, chain.lower_, n, chain.hinge_arcs_);
   const auto distance_at = [&chain](const Direction& d) {
     return std::sqrt(std::max(0.0, chain.distance_a_ + chain.distance_b_ * d.c + chain.distance_c_ * d.s));

@@ -15,7 +15,7 @@ std::string_view code_name(ErrorCode code);
 struct Fault {
   ErrorCode code;
   std::string message;
-  std::optional<std::string> field;  // the JSON path of the offending field, for bad_request
+  std::optional<std::string> field;  // the JSON path of the offending field: bad_request, or not_found of what a field names
 };
 
 [[noreturn]] void fail(ErrorCode code, std::string message);

@@ -85,6 +85,8 @@ std::vector<std::pair<std::string_view, Field>> Field::members() const {
 
 void Field::reject(std::string_view message) const { throw Fault{ErrorCode::bad_request, std::string(message), path_}; }
 
+void Field::not_found(std::string_view message) const { throw Fault{ErrorCode::not_found, std::string(message), path_}; }
+
 Object::Object(Field field, std::span<const std::string_view> names) : field_(std::move(field)) {
   const Json& value = field_.value();
   if (!value.is_object()) field_.reject(expected("an object", value));

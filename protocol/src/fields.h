@@ -41,6 +41,8 @@ class Field {
 
   // Fails the request: bad_request naming this field.
   [[noreturn]] void reject(std::string_view message) const;
+  // Fails the request: not_found, of what this field names.
+  [[noreturn]] void not_found(std::string_view message) const;
 
  private:
   const Json* value_;

@@ -63,15 +63,49 @@ Json joints_json(const Skeleton& skeleton) {
   return joints;
 }
 
+Json interval_json(const motion::detail::AngleInterval& interval) {
+  Json pair = Json::array();
+  pair.push_back(interval.lower + 0.0);  // + 0.0: no "-0.0" on the wire
+  pair.push_back(interval.upper + 0.0);
+  return pair;
+}
+
+// Each Euler angle's range as the IK solver reads it, null for any angle; null for a joint without limits.
+Json euler_box_json(const motion::detail::EulerBox& box, const motion::JointLimits& limits) {
+  if (!limits.any()) return nullptr;
+  Json axes = Json::object();
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto& interval = box.angles[static_cast<std::size_t>(axis)];
+    axes[std::string(1, static_cast<char>('x' + axis))] = interval.whole ? Json() : interval_json(interval);
+  }
+  return axes;
+}
+
+// A limb as ik.solve works it: joints, hinge, segments, reach, and limits as the solver reads them.
+Json chain_json(const motion::LimbChain& chain) {
+  const auto names = chain.skeleton().joint_names();
+  Json hinges = Json::array();
+  for (const auto& interval : chain.hinge_ranges()) hinges.push_back(interval_json(interval));
+  Json limits = Json::object();
+  const auto& joint_limits = chain.skeleton().limits();
+  limits["root"] = euler_box_json(chain.root_limits(), joint_limits[chain.root_joint()]);
+  limits["hinge"] = std::move(hinges);
+  limits["end"] = euler_box_json(chain.end_limits(), joint_limits[chain.end_joint()]);
+  Json result = Json::object();
+  result["joints"] = {names[chain.root_joint()], names[chain.middle_joint()], names[chain.end_joint()]};
+  result["hinge_axis"] = json_of(chain.hinge_axis());
+  result["segments"] = {chain.upper_length(), chain.lower_length()};
+  result["reach"] = {chain.min_reach(), chain.max_reach()};
+  result["limits"] = std::move(limits);
+  return result;
+}
+
 // The limbs the skeleton has, by the library's naming rules.
 Json chains_json(const SharedSkeleton& skeleton) {
   Json chains = Json::object();
   for (const auto& [name, limb] : limb_names) {
     const auto chain = motion::LimbChain::build(skeleton, limb);
-    if (!chain) continue;
-    const auto names = skeleton->joint_names();
-    const motion::LimbChain& c = chain.value();
-    chains[name] = {names[c.root_joint()], names[c.middle_joint()], names[c.end_joint()]};
+    if (chain) chains[name] = chain_json(chain.value());
   }
   return chains;
 }
@@ -159,19 +193,19 @@ std::string model_file_text(const Field& field, const ServiceOptions& options) {
       name.find("..") != std::string::npos || path.has_root_path()) {
     field.reject("expected a bare file name in the models directory: no '/', '\\' or \"..\"");
   }
-  if (!options.models_directory) fail(ErrorCode::not_found, "this server has no models directory");
+  if (!options.models_directory) field.not_found("this server has no models directory");
   const std::filesystem::path file = *options.models_directory / path;
   std::error_code error;
   if (!std::filesystem::is_regular_file(file, error)) {
-    fail(ErrorCode::not_found, joined("no model file ", Json(name).dump()));
+    field.not_found(joined("no model file ", Json(name).dump()));
   }
   const auto size = std::filesystem::file_size(file, error);
-  if (error) fail(ErrorCode::not_found, joined("cannot read the model file ", Json(name).dump()));
+  if (error) field.not_found(joined("cannot read the model file ", Json(name).dump()));
   check_xml_size(size, options.limits);
   std::ifstream in(file, std::ios::binary);
   std::string text(size, '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
-  if (!in) fail(ErrorCode::not_found, joined("cannot read the model file ", Json(name).dump()));
+  if (!in) field.not_found(joined("cannot read the model file ", Json(name).dump()));
   return text;
 }
 
@@ -245,8 +279,9 @@ Json humanoid_load(const Field& request, Context& context) {
 Json humanoid_unload(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"humanoid", "token"});
   authorize(fields, context.options);
-  const std::string& name = fields.required("humanoid").string();
-  if (!context.humanoids.unload(name)) fail(ErrorCode::not_found, joined("no humanoid named ", Json(name).dump()));
+  const Field humanoid = fields.required("humanoid");
+  const std::string& name = humanoid.string();
+  if (!context.humanoids.unload(name)) humanoid.not_found(joined("no humanoid named ", Json(name).dump()));
   return {{"unloaded", name}};
 }
 

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include <glm/geometric.hpp>
+
 #include "fault.h"
 #include "motion_fields.h"
 #include "operations.h"
@@ -54,7 +56,7 @@ std::vector<bool> read_pose(const Object& fields, const Skeleton& skeleton, Pose
 LimbChain chain_of(const Field& field, const SharedSkeleton& skeleton) {
   if (field.value().is_string()) {
     auto chain = LimbChain::build(skeleton, choice_of(field, limb_names));
-    if (!chain) fail(ErrorCode::not_found, joined("the humanoid has no ", field.string(), ": ", chain.error()));
+    if (!chain) field.not_found(joined("the humanoid has no ", field.string(), ": ", chain.error()));
     return std::move(chain).value();
   }
   constexpr std::array<const char*, 3> parts = {"root", "middle", "end"};
@@ -86,15 +88,21 @@ LimbGoal goal_of(const Field& field) {
     fields.forbid({"orientation"}, "is only for pose goals");
   }
   if (goal.kind == GoalKind::aim) {
-    goal.aim_axis = vector_of(fields.required("axis"));
-    goal.aim_target = vector_of(fields.required("target"));
+    const Field axis = fields.required("axis");
+    goal.aim_axis = vector_of(axis);
+    if (!(glm::length(goal.aim_axis) > 1e-12)) axis.reject("expected a non-zero direction");
+    const Field target = fields.required("target");
+    goal.aim_target = vector_of(target);
+    if (!(glm::length(goal.aim_target - goal.position) > 1e-12)) target.reject("expected a point away from the goal's position");
   } else {
     fields.forbid({"axis", "target"}, "is only for aim goals");
   }
   return goal;
 }
 
-motion::SwivelChoice swivel_of(const Field& field) {
+// The swivel asked for; a closest swivel without an angle starts from the input pose's, which
+// `from_pose` says for ik_solve to fill in.
+motion::SwivelChoice swivel_of(const Field& field, bool& from_pose) {
   constexpr std::array<std::pair<const char*, SwivelMode>, 4> modes = {{
       {"automatic", SwivelMode::automatic}, {"angle", SwivelMode::angle}, {"pole", SwivelMode::pole},
       {"closest", SwivelMode::closest}}};
@@ -108,6 +116,7 @@ motion::SwivelChoice swivel_of(const Field& field) {
       fields.forbid({"pole"}, "is only for the pole swivel");
       break;
     case SwivelMode::closest:
+      from_pose = !fields.optional("angle");
       swivel.angle = fields.number_or("angle", 0.0);
       fields.forbid({"pole"}, "is only for the pole swivel");
       break;
@@ -119,9 +128,9 @@ motion::SwivelChoice swivel_of(const Field& field) {
   return swivel;
 }
 
-motion::LimbOptions limb_options_of(const Object& request) {
+motion::LimbOptions limb_options_of(const Object& request, bool& swivel_from_pose) {
   motion::LimbOptions options;
-  if (const auto swivel = request.optional("swivel")) options.swivel = swivel_of(*swivel);
+  if (const auto swivel = request.optional("swivel")) options.swivel = swivel_of(*swivel, swivel_from_pose);
   const auto field = request.optional("options");
   if (field) {
     const Object fields = field->object({"limits", "soften", "weight"});
@@ -193,6 +202,7 @@ Json ik_solve(const Field& request, Context& context) {
   if (batch) {
     fields.forbid({"goal"}, "cannot come with \"goals\": give one of them");
     goal_fields = batch->elements();
+    if (goal_fields.empty()) batch->reject("expected 1 to max_batch goals; got none");
     if (goal_fields.size() > context.options.limits.max_batch) {
       fail(ErrorCode::limit_exceeded, joined("a batch of ", std::to_string(goal_fields.size()), " goals, more than max_batch (",
                                              std::to_string(context.options.limits.max_batch), ")"));
@@ -203,18 +213,19 @@ Json ik_solve(const Field& request, Context& context) {
   std::vector<LimbGoal> goals;
   goals.reserve(goal_fields.size());
   for (const Field& goal : goal_fields) goals.push_back(goal_of(goal));
-  const motion::LimbOptions options = limb_options_of(fields);
+  bool swivel_from_pose = false;
+  motion::LimbOptions options = limb_options_of(fields, swivel_from_pose);
   Pose pose(*skeleton);  // the input pose
   if (const auto input = fields.optional("pose")) read_pose(input->object({"root", "rotations"}), *skeleton, pose);
+  if (swivel_from_pose) options.swivel.angle = chain.swivel(pose);
 
   std::vector<motion::LimbRotations> rotations(goals.size());
   std::vector<motion::LimbSolution> solutions(goals.size());
   chain.solve_batch(goals, options, pose, rotations, solutions);
   Json results = Json::array();
   for (std::size_t i = 0; i < goals.size(); ++i) {
-    if (solutions[i].status == motion::LimbStatus::invalid_goal) {
-      goal_fields[i].reject("a degenerate goal: an aim needs a non-zero axis and a target away from the position");
-    }
+    // Every goal the fields let through is one the solver takes.
+    if (solutions[i].status == motion::LimbStatus::invalid_goal) fail(ErrorCode::internal, "the solver refused a goal");
     results.push_back(solution_json(chain, rotations[i], solutions[i]));
   }
   if (batch) return {{"solutions", std::move(results)}};

@@ -10,9 +10,9 @@
 namespace strider::protocol {
 
 motion::SharedSkeleton humanoid_of(const Object& request, const HumanoidRegistry& humanoids) {
-  const std::string& name = request.required("humanoid").string();
-  motion::SharedSkeleton skeleton = humanoids.find(name);
-  if (!skeleton) fail(ErrorCode::not_found, joined("no humanoid named ", Json(name).dump()));
+  const Field field = request.required("humanoid");
+  motion::SharedSkeleton skeleton = humanoids.find(field.string());
+  if (!skeleton) field.not_found(joined("no humanoid named ", Json(field.string()).dump()));
   return skeleton;
 }
 
@@ -40,7 +40,7 @@ glm::dquat rotation_of(const Field& field) {
 
 int joint_of(const motion::Skeleton& skeleton, std::string_view name, const Field& field) {
   const auto joint = skeleton.find_joint(name);
-  if (!joint) fail(ErrorCode::not_found, joined(field.path(), ": no joint ", Json(name).dump(), " in the humanoid"));
+  if (!joint) field.not_found(joined("no joint ", Json(name).dump(), " in the humanoid"));
   return *joint;
 }
 

@@ -25,11 +25,11 @@ inline constexpr std::array<std::pair<const char*, motion::Limb>, 4> limb_names 
     {"right_leg", motion::Limb::right_leg},
 }};
 
-// The humanoid of the request's "humanoid" field; not_found when none has the name.
+// The humanoid of the request's "humanoid" field; not_found at that field when none has the name.
 motion::SharedSkeleton humanoid_of(const Object& request, const HumanoidRegistry& humanoids);
 
 // Coordinates, and Euler angles, are at most this large: sums and squares of them stay finite, so
-// every number of a reply does.
+// every number of a reply does. PROTOCOL.md says so for `vec3`.
 inline constexpr double max_coordinate = 1e9;
 
 glm::dvec3 vector_of(const Field& field);

@@ -154,9 +154,10 @@ Json gait_stream(const Field& request, Context& context) {
 // that a client resuming the stream elsewhere can give the same change to gait.stream.
 Json stream_update(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"stream", "gait", "character"});
-  const auto id = static_cast<std::uint32_t>(whole_number_of(fields.required("stream"), 0.0));
+  const Field stream = fields.required("stream");
+  const auto id = static_cast<std::uint32_t>(whole_number_of(stream, 0.0));
   const auto running = host_of(context).find(id);
-  if (!running) fail(ErrorCode::not_found, joined("no stream ", std::to_string(id), " on this connection"));
+  if (!running) stream.not_found(joined("no stream ", std::to_string(id), " on this connection"));
   std::vector<WalkStream::Character>& characters = running->stream->characters();
   std::size_t first = 0;
   std::size_t end = characters.size();
@@ -211,9 +212,10 @@ Json stream_update(const Field& request, Context& context) {
 
 Json stream_stop(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"stream"});
-  const auto id = static_cast<std::uint32_t>(whole_number_of(fields.required("stream"), 0.0));
+  const Field stream = fields.required("stream");
+  const auto id = static_cast<std::uint32_t>(whole_number_of(stream, 0.0));
   const auto totals = host_of(context).stop(id);
-  if (!totals) fail(ErrorCode::not_found, joined("no stream ", std::to_string(id), " on this connection"));
+  if (!totals) stream.not_found(joined("no stream ", std::to_string(id), " on this connection"));
   return totals_json(id, *totals);
 }
 

@@ -99,7 +99,8 @@ TEST_CASE("a refused request is a ServerError with the server's code and field",
     FAIL("no error");
   } catch (const ServerError& error) {
     CHECK(error.code() == "not_found");
-    CHECK_FALSE(error.field());
+    REQUIRE(error.field());
+    CHECK(*error.field() == "$.humanoid");
   }
   try {
     client.call("pose.fk", {{"humanoid", "Little"}, {"root", {0, "x", 0}}});

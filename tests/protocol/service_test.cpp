@@ -9,12 +9,15 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "strider/documents/motion_document.h"
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/joint_limits.h"
 #include "strider/motion/keyframed_motion.h"
+#include "strider/motion/limb_ik.h"
+#include "strider/motion/pose.h"
 
 using namespace strider::protocol;
 using namespace strider::motion;
@@ -155,8 +158,8 @@ TEST_CASE("humanoid.list and humanoid.describe show the Little humanoid", "[prot
   CHECK(hip_limits.at("x") == json::array({hip_x->lower, hip_x->upper}));
   const json& chains = description.at("chains");
   CHECK(chains.size() == 4);
-  CHECK(chains.at("left_arm") == json::array({"l_shoulder", "l_elbow", "l_wrist"}));
-  CHECK(chains.at("right_leg") == json::array({"r_hip", "r_knee", "r_ankle"}));
+  CHECK(chains.at("left_arm").at("joints") == json::array({"l_shoulder", "l_elbow", "l_wrist"}));
+  CHECK(chains.at("right_leg").at("joints") == json::array({"r_hip", "r_knee", "r_ankle"}));
   // The Little's feet have no sites: the ball is the midtarsal joint, the heel derived behind the ankle.
   const json& left_foot = description.at("feet").at("left");
   CHECK(left_foot.at("ankle") == "l_ankle");
@@ -166,6 +169,57 @@ TEST_CASE("humanoid.list and humanoid.describe show the Little humanoid", "[prot
                                        little.rest_centres()[*little.find_joint("l_ankle")], 1e-15);
   CHECK(left_foot.at("heel")[2].get<double>() < 0.0);
   CHECK(description.at("feet").at("right").at("ankle") == "r_ankle");
+}
+
+double rest_distance(const Skeleton& skeleton, const char* from, const char* to) {
+  return glm::distance(skeleton.rest_centres()[*skeleton.find_joint(from)], skeleton.rest_centres()[*skeleton.find_joint(to)]);
+}
+
+TEST_CASE("humanoid.describe tells each limb as ik.solve reads it: hinge, segments, reach and limits", "[protocol]") {
+  Service service;
+  const Skeleton& little = *little_humanoid();
+  const json chains = result_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Little"}}).at("chains");
+
+  const json& leg = chains.at("left_leg");
+  check_near(leg.at("hinge_axis"), {1.0, 0.0, 0.0}, 1e-12);
+  CHECK(leg.at("segments")[0].get<double>() == Approx(rest_distance(little, "l_hip", "l_knee")).epsilon(1e-14));
+  CHECK(leg.at("segments")[1].get<double>() == Approx(rest_distance(little, "l_knee", "l_ankle")).epsilon(1e-14));
+  const auto& knee_x = little.limits()[*little.find_joint("l_knee")].per_axis[0];
+  CHECK(leg.at("limits").at("hinge") == json::array({json::array({knee_x->lower, knee_x->upper})}));
+  // The Little's knee is a little flexed at rest and cannot straighten past it: the longest reach is
+  // the rest's; 3 rad of flexion folds the leg to nearly nothing.
+  CHECK(leg.at("reach")[1].get<double>() == Approx(rest_distance(little, "l_hip", "l_ankle")).epsilon(1e-12));
+  CHECK(leg.at("reach")[0].get<double>() > 0.0);
+  CHECK(leg.at("reach")[0].get<double>() < 0.05 * leg.at("segments")[0].get<double>());
+  const auto& hip = little.limits()[*little.find_joint("l_hip")].per_axis;
+  const json& hip_box = leg.at("limits").at("root");
+  CHECK(hip_box.at("x") == json::array({hip[0]->lower, hip[0]->upper}));
+  CHECK(hip_box.at("y") == json::array({hip[1]->lower, hip[1]->upper}));
+  CHECK(hip_box.at("z") == json::array({hip[2]->lower, hip[2]->upper}));
+  CHECK(leg.at("limits").at("end").is_null());  // the ankle has no limits
+
+  // The elbow's limit is an Euler angle [-3, 0] about +x; as a hinge it is [0, 3] about an axis near -x.
+  const json& arm = chains.at("left_arm");
+  CHECK(arm.at("hinge_axis")[0].get<double>() < -0.99);
+  REQUIRE(arm.at("limits").at("hinge").size() == 1);
+  CHECK(arm.at("limits").at("hinge")[0][0].get<double>() == Approx(0.0).margin(1e-9));
+  CHECK(arm.at("limits").at("hinge")[0][1].get<double>() == Approx(3.0).margin(1e-2));
+}
+
+TEST_CASE("humanoid.describe shows the Euler branch the solver reads for a root limited on x only", "[protocol]") {
+  Service service;
+  json request = load_copy("OnlyX");
+  std::string& xml = request["xml"].get_ref<std::string&>();
+  const std::string shoulder_limits = R"(limitx="-1.00 3.00" limity="-1.70 3.10" limitz="-1.00 1.30")";
+  const auto at = xml.find(shoulder_limits);
+  REQUIRE(at != std::string::npos);
+  xml.replace(at, shoulder_limits.size(), R"(limity="-1.70 3.10")");  // the file's y is the loaded x
+  result_of(service, request);
+  const json root = result_of(service, {{"op", "humanoid.describe"}, {"humanoid", "OnlyX"}})
+                        .at("chains").at("left_arm").at("limits").at("root");
+  CHECK(root.at("x") == json::array({-3.1, 1.7}));
+  CHECK(root.at("y") == json::array({-M_PI / 2, M_PI / 2}));
+  CHECK(root.at("z").is_null());
 }
 
 TEST_CASE("humanoid.load of XML text, then describe and unload", "[protocol]") {
@@ -181,8 +235,8 @@ TEST_CASE("humanoid.load of XML text, then describe and unload", "[protocol]") {
 
   check_error(error_of(service, load_copy("Copy")), "bad_request", "$.name");
   CHECK(result_of(service, {{"op", "humanoid.unload"}, {"humanoid", "Copy"}}) == json({{"unloaded", "Copy"}}));
-  check_error(error_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Copy"}}), "not_found");
-  check_error(error_of(service, {{"op", "humanoid.unload"}, {"humanoid", "Copy"}}), "not_found");
+  check_error(error_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Copy"}}), "not_found", "$.humanoid");
+  check_error(error_of(service, {{"op", "humanoid.unload"}, {"humanoid", "Copy"}}), "not_found", "$.humanoid");
 }
 
 TEST_CASE("humanoid.load rejects defects, bad frames and too much", "[protocol]") {
@@ -248,10 +302,10 @@ TEST_CASE("humanoid.load reads bare file names in the models directory only", "[
   json missing = request;
   missing["name"] = "Missing";
   missing["file"] = "no-such-model.xml";
-  check_error(error_of(service, missing), "not_found");
+  check_error(error_of(service, missing), "not_found", "$.file");
 
   Service without_directory;
-  check_error(error_of(without_directory, request), "not_found");
+  check_error(error_of(without_directory, request), "not_found", "$.file");
 }
 
 TEST_CASE("loading and unloading need the token when one is configured", "[protocol]") {
@@ -317,7 +371,7 @@ TEST_CASE("pose.fk applies the root translation, quaternions and Euler angles", 
   }
   SECTION("a joint the humanoid lacks") {
     check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Little"}, {"euler", {{"l_tail", {0, 0, 0}}}}}),
-                "not_found");
+                "not_found", "$.euler.l_tail");
   }
 }
 
@@ -398,7 +452,12 @@ TEST_CASE("ik.solve of pose and aim goals, in the chain parent's frame", "[proto
                                  {"humanoid", "Little"},
                                  {"chain", "right_arm"},
                                  {"goal", {{"kind", "aim"}, {"position", {0, 5, 0}}, {"axis", {0, 0, 1}}, {"target", {0, 5, 0}}}}}),
-              "bad_request", "$.goal");
+              "bad_request", "$.goal.target");
+  check_error(error_of(service, {{"op", "ik.solve"},
+                                 {"humanoid", "Little"},
+                                 {"chain", "right_arm"},
+                                 {"goal", {{"kind", "aim"}, {"position", {0, 5, 0}}, {"axis", {0, 0, 0}}, {"target", {1, 5, 0}}}}}),
+              "bad_request", "$.goal.axis");
 }
 
 TEST_CASE("ik.solve of a batch, with the closest swivel carried from goal to goal", "[protocol]") {
@@ -427,6 +486,35 @@ TEST_CASE("ik.solve of a batch, with the closest swivel carried from goal to goa
   json bad_goal = request;
   bad_goal["goals"][3]["position"][1] = "up";
   check_error(error_of(service, bad_goal), "bad_request", "$.goals[3].position[1]");
+  json no_goals = request;
+  no_goals["goals"] = json::array();
+  check_error(error_of(service, no_goals), "bad_request", "$.goals");
+}
+
+TEST_CASE("ik.solve in closest mode without an angle starts from the input pose's own swivel", "[protocol]") {
+  Service service;
+  const json goal = {{"kind", "position"}, {"position", {-2.0, 5.5, 0.5}}};
+  const auto at_angle = [&](double psi) -> json {
+    return result_of(service, {{"op", "ik.solve"}, {"humanoid", "Little"}, {"chain", "right_arm"}, {"goal", goal},
+                               {"swivel", {{"mode", "angle"}, {"angle", psi}}}})
+        .at("solution");
+  };
+  const auto closest_from = [&](const json& pose) -> json {
+    json request = {{"op", "ik.solve"}, {"humanoid", "Little"}, {"chain", "right_arm"}, {"goal", goal},
+                    {"swivel", {{"mode", "closest"}}}};
+    if (!pose.is_null()) request["pose"] = pose;
+    return result_of(service, request).at("solution");
+  };
+  // The input pose is an earlier answer at psi = 0.9: the next answer keeps that psi.
+  const json earlier = at_angle(0.9);
+  CHECK(earlier.at("swivel").get<double>() == Approx(0.9).margin(1e-9));
+  const json pose = {{"rotations", earlier.at("rotations")}};
+  CHECK(closest_from(pose).at("swivel").get<double>() == Approx(0.9).margin(1e-9));
+  // Without a pose the input is the rest pose, and the answer keeps the rest's swivel.
+  const auto chain = LimbChain::build(little_humanoid(), Limb::right_arm);
+  REQUIRE(chain);
+  const double rest_swivel = chain.value().swivel(Pose(*little_humanoid()));
+  CHECK(closest_from(nullptr).at("swivel").get<double>() == Approx(rest_swivel).margin(1e-9));
 }
 
 TEST_CASE("ik.solve validates its chain, swivel and options", "[protocol]") {
@@ -441,7 +529,7 @@ TEST_CASE("ik.solve validates its chain, swivel and options", "[protocol]") {
   request["chain"] = {{"root", "l_shoulder"}, {"middle", "l_wrist"}, {"end", "l_elbow"}};
   check_error(error_of(service, request), "bad_request", "$.chain");
   request["chain"] = {{"root", "l_shoulder"}, {"middle", "l_elbow"}, {"end", "l_hand"}};
-  check_error(error_of(service, request), "not_found");
+  check_error(error_of(service, request), "not_found", "$.chain.end");
   request = base;
   request["swivel"] = {{"mode", "angle"}};
   check_error(error_of(service, request), "bad_request", "$.swivel.angle");
@@ -659,7 +747,7 @@ TEST_CASE("malformed requests get one error code each, with the field", "[protoc
   }
   SECTION("an unknown operation or humanoid") {
     check_error(error_of(service, {{"op", "pose.ik"}}), "unknown_op");
-    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Big"}}), "not_found");
+    check_error(error_of(service, {{"op", "pose.fk"}, {"humanoid", "Big"}}), "not_found", "$.humanoid");
   }
   SECTION("a message over max_message_bytes") {
     ServiceOptions options;
@@ -781,7 +869,7 @@ TEST_CASE("gait.report measures a walk against the normal gait, and draws its pa
   CHECK(page.rfind("<!doctype html>", 0) == 0);
   CHECK(page.find("<table id=\"figures\">") != std::string::npos);
 
-  check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Nobody"}}), "not_found");
+  check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Nobody"}}), "not_found", "$.humanoid");
   check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Little"}, {"gait", {{"step_frequency", 300}}}}),
               "bad_request", "$.gait");
   check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Little"}, {"html", 1}}), "bad_request", "$.html");

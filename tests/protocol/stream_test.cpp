@@ -257,7 +257,9 @@ TEST_CASE("stream.update and stream.stop name a running stream; a failed update 
   Host host;
   result_of(service, host, stream_request());
   const std::string before = host.frame(7, 300);
-  CHECK(error_of(service, host, {{"op", "stream.update"}, {"stream", 99}, {"gait", json::object()}}).at("code") == "not_found");
+  const json unknown = error_of(service, host, {{"op", "stream.update"}, {"stream", 99}, {"gait", json::object()}});
+  CHECK(unknown.at("code") == "not_found");
+  CHECK(unknown.at("field") == "$.stream");
   const json refused = error_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"velocity", -1}}}});
   CHECK(refused.at("code") == "bad_request");
   CHECK(refused.at("field") == "$.gait");
@@ -270,7 +272,9 @@ TEST_CASE("stream.update and stream.stop name a running stream; a failed update 
   CHECK(stopped.at("stream") == 7);
   CHECK(stopped.at("next_frame") == 12);
   CHECK(host.streams.empty());
-  CHECK(error_of(service, host, {{"op", "stream.stop"}, {"stream", 7}}).at("code") == "not_found");
+  const json stopped_twice = error_of(service, host, {{"op", "stream.stop"}, {"stream", 7}});
+  CHECK(stopped_twice.at("code") == "not_found");
+  CHECK(stopped_twice.at("field") == "$.stream");
 }
 
 TEST_CASE("gait.stream refuses bad characters, rates and encodings, and streams without a connection", "[protocol][stream]") {
@@ -281,7 +285,9 @@ TEST_CASE("gait.stream refuses bad characters, rates and encodings, and streams 
   Host host;
   const auto refused = [&](json request) { return error_of(service, host, request); };
 
-  CHECK(refused(stream_request(json::array({{{"humanoid", "Nobody"}}}))).at("code") == "not_found");
+  const json nobody = refused(stream_request(json::array({{{"humanoid", "Nobody"}}})));
+  CHECK(nobody.at("code") == "not_found");
+  CHECK(nobody.at("field") == "$.characters[0].humanoid");
   CHECK(refused(stream_request(json::array())).at("field") == "$.characters");
   CHECK(refused(stream_request(json::array({{{"humanoid", "Little"}, {"legs", 3}}}))).at("field") == "$.characters[0].legs");
   CHECK(refused(stream_request(json::array({{{"humanoid", "Little"}, {"path", {{0, 0}}}}}))).at("field") ==

@@ -316,7 +316,7 @@ TEST_CASE("striderd serves the gait report page, its walk from the query string"
   CHECK(refused.body() == "bad_request: expected a number, got the string \"fast\" (at $.gait.step_frequency)\n");
   const auto nobody = get(daemon.http_port(), "/gait-report?humanoid=No%20body");
   CHECK(nobody.result() == http::status::not_found);
-  CHECK(nobody.body() == "not_found: no humanoid named \"No body\"\n");
+  CHECK(nobody.body() == "not_found: no humanoid named \"No body\" (at $.humanoid)\n");
 }
 
 TEST_CASE("many concurrent clients get their own correct answers", "[server]") {

@@ -31,7 +31,7 @@ struct Endpoint {
 };
 
 // The server refused a request: its error code ("not_found", "bad_request", ...), its message, and
-// for bad_request the JSON path of the field at fault.
+// the JSON path of the field at fault (always for bad_request; for not_found where a field named it).
 class ServerError : public std::runtime_error {
  public:
   ServerError(std::string code, const std::string& message, std::optional<std::string> field);

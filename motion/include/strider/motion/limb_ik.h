@@ -30,6 +30,7 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
@@ -164,6 +165,17 @@ class LimbChain {
   // Longest and shortest root-to-end distances the hinge (within its limits) allows, model units.
   double max_reach() const { return max_reach_; }
   double min_reach() const { return min_reach_; }
+  // Root centre to middle centre, and middle centre to end centre, model units.
+  double upper_length() const { return glm::length(upper_); }
+  double lower_length() const { return glm::length(lower_); }
+  // The limits as the solver reads them: the root's and the end's Euler angles on the branch
+  // y in [-pi/2, pi/2] (reach_boundary.h), and the hinge angles the middle joint's limits allow,
+  // radians about hinge_axis().
+  const detail::EulerBox& root_limits() const { return root_box_; }
+  const detail::EulerBox& end_limits() const { return end_box_; }
+  std::span<const detail::AngleInterval> hinge_ranges() const {
+    return std::span(end_circle_.hinges).first(end_circle_.hinge_count);
+  }
 
  private:
   struct HingeChoices;
@@ -214,6 +226,7 @@ class LimbChain {
   double longest_hinge_angle_ = 0.0;
   double rest_side_ = 1.0;        // which of the two hinge solutions bends the way the rest pose does
   detail::EulerBox root_box_;         // the root's limits, as nearest_in_limits reads them
+  detail::EulerBox end_box_;
   detail::EndCircle end_circle_;      // the end's centre along the allowed hinge angles, root frame
   detail::LimitBounds root_bounds_;
   detail::LimitBounds end_bounds_;
