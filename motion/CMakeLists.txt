@@ -10,11 +10,15 @@ configure_file(src/normal_gait_mot.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/n
 add_library(strider_motion
   src/bvh.cpp
   src/circle_constraints.cpp
+  src/clip.cpp
   src/curve.cpp
   src/default_humanoid.cpp
   src/foot.cpp
   src/gait_analysis.cpp
   src/gait_parameters.cpp
+  src/hanim_names.cpp
+  src/hanim_x3d.cpp
+  src/humanoid_file.cpp
   src/humanoid_xml.cpp
   src/jacobian_ik.cpp
   src/joint_limits.cpp

@@ -219,3 +219,29 @@ TEST_CASE("a stream's frames allocate nothing once its buffer has held one", "[s
     CHECK(allocations.load() == before);
   }
 }
+
+// Clips and retargets: appended here, so their header is included here too. The clip's frames come
+// through BVH text, written and read by the library: a vector of poses built here sets off GCC 12's
+// -Wmismatched-new-delete against this file's counting operator new.
+#include "strider/motion/clip.h"
+
+TEST_CASE("clip samples and retargeted poses allocate nothing", "[clip]") {
+  const SharedSkeleton little = little_humanoid();
+  std::array<Pose, 3> frames{Pose(*little), Pose(*little), Pose(*little)};
+  frames[1].local_rotations[3] = rotation_from_euler({0.6, 0.0, 0.0});
+  frames[2].root_translation = {0.1, 0.0, 1.0};
+  const auto bvh = humanoid_from_bvh(read_bvh(write_bvh(*little, frames, 0.1), "clip.bvh").value(), "clip.bvh", FileFrame::hanim());
+  REQUIRE(bvh.ok());
+  const auto clip = Clip::build(little, bvh.value().frames);
+  REQUIRE(clip.ok());
+  const auto retarget = Retarget::build(little, little);
+  REQUIRE(retarget.ok());
+  Pose pose(*little);
+  Pose target(*little);
+  const long before = allocations.load();
+  for (int i = 0; i < 600; ++i) {
+    clip.value().sample(i / 97.0 - 1.0, i % 2 == 0, pose);
+    retarget.value().apply(pose, target);
+  }
+  CHECK(allocations.load() == before);
+}

@@ -2,16 +2,21 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <numbers>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <system_error>
 #include <utility>
+
+#include <glm/geometric.hpp>
 
 #include "strider/motion/joint_limits.h"
 
@@ -348,7 +353,7 @@ class Writer {
     out.append(indent).append(joint == 0 ? "ROOT " : "JOINT ").append(skeleton_.joint_names()[index]).append("\n");
     out.append(indent).append("{\n");
     out.append(indent).append("\tOFFSET");
-    append_vector(out, skeleton_.rest_offsets()[index]);
+    append_vector(out, joint == 0 ? glm::dvec3(0.0) : skeleton_.rest_offsets()[index]);
     out.append("\n").append(indent).append(joint == 0 ? "\tCHANNELS 6 Xposition Yposition Zposition" : "\tCHANNELS 3");
     out.append(" Xrotation Yrotation Zrotation\n");
     for (int child : children_[index]) write_joint(out, child, depth + 1);
@@ -363,7 +368,33 @@ class Writer {
   glm::dvec3 end_site(int joint) const {
     const auto sites = skeleton_.sites();
     const auto site = std::find_if(sites.begin(), sites.end(), [joint](const Site& s) { return s.joint == joint; });
-    return site == sites.end() ? glm::dvec3(0.0) : site->offset_local;
+    if (site != sites.end() && glm::length(site->offset_local) > 0.0) return site->offset_local;
+    return body_part_end(joint);
+  }
+
+  // Where the body part a leaf joint carries ends, from the joint's centre, by the part's length as a
+  // fraction of body height (Winter, "Biomechanics and Motor Control of Human Movement", fig. 4.1):
+  // a hand 0.108 on along the forearm, the head 0.1 up from the skull base, the toes 0.038 on forward
+  // from the ball, a foot 0.11 forward from an ankle; any other leaf continues its bone by half.
+  glm::dvec3 body_part_end(int joint) const {
+    const std::string_view name = skeleton_.joint_names()[static_cast<std::size_t>(joint)];
+    const glm::dvec3 bone = skeleton_.rest_offsets()[static_cast<std::size_t>(joint)];
+    const double height = skeleton_.body_height();
+    const auto along = [](const glm::dvec3& direction, double length) {
+      const double norm = glm::length(direction);
+      return norm > 0.0 ? direction * (length / norm) : glm::dvec3(0.0, length, 0.0);
+    };
+    const auto named = [&](std::initializer_list<std::string_view> parts) {
+      return std::any_of(parts.begin(), parts.end(), [&](std::string_view part) { return name.ends_with(part); });
+    };
+    const glm::dvec3 forward(bone.x, 0.0, bone.z);
+    if (named({"wrist", "radiocarpal"})) return along(bone, 0.108 * height);
+    if (named({"skullbase"})) return {0.0, 0.1 * height, 0.0};
+    if (named({"ankle", "talocrural"})) return along({0.0, 0.0, 1.0}, 0.11 * height);
+    if (named({"midtarsal", "metatarsophalangeal", "talocalcaneonavicular"})) {
+      return along(glm::length(forward) > 0.0 ? forward : glm::dvec3(0.0, 0.0, 1.0), 0.038 * height);
+    }
+    return along(bone, glm::length(bone) > 0.0 ? 0.5 * glm::length(bone) : 0.05 * height);
   }
 
   const Skeleton& skeleton_;
@@ -390,6 +421,15 @@ void check_writable(const Skeleton& skeleton, std::span<const Pose> frames, doub
 }
 
 }  // namespace
+
+bool is_bvh_text(std::string_view text) {
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  const std::size_t start = text.find_first_not_of(" \t\r\n");
+  if (start == std::string_view::npos) return false;
+  text.remove_prefix(start);
+  constexpr std::string_view keyword = "HIERARCHY";
+  return text.starts_with(keyword) && (text.size() == keyword.size() || std::isspace(static_cast<unsigned char>(text[keyword.size()])));
+}
 
 Result<BvhAnimation, BvhError> read_bvh(std::string_view text, std::string_view source) {
   std::string label(source.empty() ? std::string_view("<input>") : source);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string_view>
 
+#include "strider/motion/hanim_names.h"
+
 namespace strider::motion {
 namespace {
 
@@ -32,8 +34,7 @@ std::optional<int> site_of(const Skeleton& skeleton, int ankle, const std::strin
 
 Result<FootPoints, std::string> foot_points(const Skeleton& skeleton, FootSide side) {
   const std::string prefix = side == FootSide::left ? "l_" : "r_";
-  auto ankle = skeleton.find_joint(prefix + "ankle");
-  if (!ankle) ankle = skeleton.find_joint(prefix + "talocrural");
+  const auto ankle = find_hanim_joint(skeleton, prefix + "ankle");
   if (!ankle) return "no joint \"" + prefix + "ankle\" in humanoid \"" + skeleton.name() + "\"";
   FootPoints foot;
   foot.ankle = *ankle;
@@ -48,6 +49,9 @@ Result<FootPoints, std::string> foot_points(const Skeleton& skeleton, FootSide s
   } else if ((foot.ball_site = first_metatarsal ? first_metatarsal : fifth_metatarsal ? fifth_metatarsal
                                                                    : site_of(skeleton, foot.ankle, prefix, {"ball"}))) {
     foot.ball = from_ankle(*foot.ball_site);
+  } else if (const auto tip = site_of(skeleton, foot.ankle, prefix, {"forefoot_tip", "middistal_tip"})) {
+    const glm::dvec3 to_tip = from_ankle(*tip);
+    foot.ball = {ball_toward_tip * to_tip.x, to_tip.y, ball_toward_tip * to_tip.z};
   } else {
     std::optional<int> child;
     for (std::size_t j = 0; j < skeleton.joint_count(); ++j) {

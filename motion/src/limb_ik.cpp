@@ -7,6 +7,8 @@
 #include <optional>
 #include <utility>
 
+#include "strider/motion/hanim_names.h"
+
 namespace strider::motion {
 namespace {
 
@@ -174,6 +176,7 @@ Direction middle_of_longest_arc(const detail::ConstraintSet& constraints, bool& 
 struct LimbChain::HingeChoices {
   std::array<Direction, 2> angles{};
   std::array<double, 2> radians{};  // the same angles, in (-pi, pi]
+  std::array<double, 2> sides{};    // the side of full extension each is on: flexion_side_ or its opposite
   std::size_t count = 0;
   bool within_limits = true;
 };
@@ -227,6 +230,7 @@ struct LimbChain::SwivelSetup {
   glm::dquat middle_rotation{1.0, 0.0, 0.0, 0.0};
   glm::dmat3 swivel_zero{1.0};  // the root rotation at swivel 0
   glm::dvec3 frame_y{0.0};      // with the goal axis, the plane swivel angles are measured in
+  glm::dvec3 end_direction{0.0};  // unit, root to end with the root unturned: the limb frame's x
   RotationFamily root_family;
   RotationFamily end_family;    // pose and aim goals on a limited end: the end rotation that meets the goal
 };
@@ -236,10 +240,14 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, Limb li
   const bool left = limb == Limb::left_arm || limb == Limb::left_leg;
   const std::string side = left ? "l_" : "r_";
   const bool arm = limb == Limb::left_arm || limb == Limb::right_arm;
-  const std::string root = side + (arm ? "shoulder" : "hip");
-  const std::string middle = side + (arm ? "elbow" : "knee");
-  std::string end = side + (arm ? "wrist" : "ankle");
-  if (!skeleton->find_joint(end)) end = side + (arm ? "radiocarpal" : "talocrural");
+  // The skeleton's spelling of an H-Anim 1.1 name (hanim_names.h), or the name itself where it has none.
+  const auto spelt = [&skeleton](const std::string& name) {
+    const auto joint = find_hanim_joint(*skeleton, name);
+    return joint ? skeleton->joint_names()[static_cast<std::size_t>(*joint)] : name;
+  };
+  const std::string root = spelt(side + (arm ? "shoulder" : "hip"));
+  const std::string middle = spelt(side + (arm ? "elbow" : "knee"));
+  const std::string end = spelt(side + (arm ? "wrist" : "ankle"));
   return build(std::move(skeleton), root, middle, end);
 }
 
@@ -274,14 +282,23 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::st
   }
   chain.reach_ = upper_length + lower_length;
 
+  // The hinge axis (the header's comment): the rest bend's where the limb bends at rest, else its one
+  // limited axis, else across the limb and the humanoid's forward axis, so that a knee flexes back
+  // and any other middle joint forward.
   const glm::dvec3 bend = glm::cross(chain.upper_, chain.lower_);
   const JointLimits& middle_limits = s.limits()[chain.middle_];
-  if (glm::length(bend) > 1e-6 * upper_length * lower_length) {
+  const int limited = middle_limits.per_axis[0].has_value() + middle_limits.per_axis[1].has_value() +
+                      middle_limits.per_axis[2].has_value();
+  const bool bent_at_rest = angle_between(chain.upper_, chain.lower_) >= straight_rest_bend;
+  if (bent_at_rest) {
     chain.hinge_axis_ = glm::normalize(bend);
-  } else if (int limited = middle_limits.per_axis[0].has_value() + middle_limits.per_axis[1].has_value() +
-                           middle_limits.per_axis[2].has_value();
-             limited == 1) {
+  } else if (limited == 1) {
     for (int axis = 0; axis < 3; ++axis) chain.hinge_axis_[axis] = middle_limits.per_axis[axis] ? 1.0 : 0.0;
+  } else {
+    const bool knee = find_hanim_joint(s, "l_knee") == middle_index || find_hanim_joint(s, "r_knee") == middle_index;
+    const glm::dvec3 flexing(0.0, 0.0, knee ? -1.0 : 1.0);  // where flexion takes the lower segment
+    const glm::dvec3 across = glm::cross(glm::normalize(chain.upper_ + chain.lower_), flexing);
+    chain.hinge_axis_ = glm::length(across) > 1e-6 ? glm::normalize(across) : glm::dvec3(knee ? 1.0 : -1.0, 0.0, 0.0);
   }
   const glm::dvec3& n = chain.hinge_axis_;
   const glm::dvec3 lower_along = glm::dot(n, chain.lower_) * n;
@@ -289,8 +306,9 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::st
                       2.0 * glm::dot(chain.upper_, lower_along);
   chain.distance_b_ = 2.0 * glm::dot(chain.upper_, chain.lower_ - lower_along);
   chain.distance_c_ = 2.0 * glm::dot(chain.upper_, glm::cross(n, chain.lower_));
-  // The two hinge solutions lie either side of the fully extended angle; rest (angle 0) is on this side.
-  chain.rest_side_ = chain.distance_c_ > 0.0 ? -1.0 : 1.0;
+  // The two hinge solutions lie either side of the fully extended angle: a limb bent at rest flexes to
+  // the side rest (angle 0) is on, a straight one by positive turns.
+  chain.flexion_side_ = bent_at_rest && chain.distance_c_ > 0.0 ? -1.0 : 1.0;
 
   chain.hinge_constraints_.add(detail::LimitBounds::of(middle_limits), turned_about(n, glm::dmat3(1.0)));
   chain.root_bounds_ = detail::LimitBounds::of(s.limits()[chain.root_]);
@@ -306,6 +324,12 @@ Result<LimbChain, std::string> LimbChain::build(SharedSkeleton skeleton, std::st
   chain.longest_hinge_ = normalised(chain.distance_b_, chain.distance_c_);
   chain.longest_hinge_angle_ = detail::angle_of(chain.longest_hinge_);
   const Direction& longest = chain.longest_hinge_;
+  {  // The side of the root-to-end line the middle joint flexes to, from a quarter turn into flexion.
+    const glm::dvec3 end = chain.upper_ + hinge_rotation(n, rotate(longest, 0.0, chain.flexion_side_)) * chain.lower_;
+    const glm::dvec3 along = glm::normalize(end);
+    const glm::dvec3 off = chain.upper_ - glm::dot(chain.upper_, along) * along;
+    chain.bend_sign_ = glm::dot(off, glm::cross(along, n)) < 0.0 ? -1.0 : 1.0;
+  }
   chain.max_reach_ = 0.0;
   chain.min_reach_ = chain.reach_;
   const auto consider = [&](const Direction& d) {
@@ -339,10 +363,11 @@ LimbChain::HingeChoices LimbChain::choose_hinge(double distance, bool enforce_li
     if (std::abs(k) <= 1.0) {
       const double s = std::sqrt(1.0 - k * k);
       const double off_longest = std::acos(k);  // half the price of an atan2 of the direction
-      for (double side : {rest_side_, -rest_side_}) {
+      for (double side : {flexion_side_, -flexion_side_}) {
         const Direction angle = rotate(longest, k, side * s);
         if (!allowed(angle)) continue;
         choices.radians[choices.count] = wrapped_angle(longest_hinge_angle_ + side * off_longest);
+        choices.sides[choices.count] = side;
         choices.angles[choices.count++] = angle;
       }
       if (choices.count > 0) return choices;
@@ -372,6 +397,9 @@ LimbChain::HingeChoices LimbChain::choose_hinge(double distance, bool enforce_li
   choices.angles[0] = *std::min_element(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(count),
                                         [&](const Direction& a, const Direction& b) { return miss(a) < miss(b); });
   choices.radians[0] = detail::angle_of(choices.angles[0]);
+  // Full extension, and the fully folded angle opposite it, count as the flexion side.
+  const double past_longest = longest.c * choices.angles[0].s - longest.s * choices.angles[0].c;
+  choices.sides[0] = std::abs(past_longest) <= 1e-12 ? flexion_side_ : std::copysign(1.0, past_longest);
   choices.count = 1;
   return choices;
 }
@@ -437,7 +465,8 @@ void LimbChain::set_up_frame(const Direction& hinge_angle, const glm::dvec3& goa
   // The limb frame (end direction, hinge axis) at swivel 0 of the root is turned onto the goal frame
   // (goal axis, the hinge axis's rest direction as near as the goal axis allows).
   setup.middle_rotation = hinge_rotation(hinge_axis_, hinge_angle);
-  const glm::dvec3 x0 = glm::normalize(upper_ + setup.middle_rotation * lower_);
+  setup.end_direction = glm::normalize(upper_ + setup.middle_rotation * lower_);
+  const glm::dvec3& x0 = setup.end_direction;
   const glm::dvec3 y0 = perpendicular_part(hinge_axis_, x0).value_or(any_perpendicular(x0));
   setup.frame_y = swivel_reference(goal_axis);
   const glm::dmat3 limb_frame(x0, y0, glm::cross(x0, y0));
@@ -586,7 +615,7 @@ inline LimbChain::Placement LimbChain::place_at_reach(const Target& target, cons
     placed.hinge_radians = hinge.radians[choice];
     set_up_frame(placed.hinge, target.axis, setup);
     placed.middle = setup.middle_rotation;
-    if (options.swivel.mode == SwivelMode::pole) placed.wanted_swivel = swivel_toward(target, setup);
+    if (options.swivel.mode == SwivelMode::pole) placed.wanted_swivel = swivel_toward(target, setup, hinge.sides[choice]);
     if (options.swivel.mode != SwivelMode::automatic && !options.report_feasible_arcs) {
       placed.root = turned_about(target.axis, placed.wanted_swivel, setup.swivel_zero);
       if (!enforce || wanted_within_limits(placed.root, setup.middle_rotation, target.kind, target.end_goal)) {
@@ -612,10 +641,15 @@ inline LimbChain::Placement LimbChain::place_at_reach(const Target& target, cons
   return placed;
 }
 
-// The swivel that turns the middle joint toward the pole.
-Direction LimbChain::swivel_toward(const Target& target, const SwivelSetup& setup) const {
+// The swivel that turns the limb's bend toward the pole: the way the middle joint stands off the
+// root-to-end line for a hinge angle on `side` of full extension, across the end direction and the
+// hinge axis (exactly the middle joint's side where the hinge axis is square to both segments). Not
+// from the middle joint's centre, which lies on the line at full extension: so it is defined there,
+// and continuous as the limb straightens and bends again.
+Direction LimbChain::swivel_toward(const Target& target, const SwivelSetup& setup, double side) const {
   const glm::dvec3 frame_z = glm::cross(target.axis, setup.frame_y);
-  const glm::dvec3 middle_at_zero = setup.swivel_zero * upper_;
+  const glm::dvec3 bend = (side == flexion_side_ ? bend_sign_ : -bend_sign_) * glm::cross(setup.end_direction, hinge_axis_);
+  const glm::dvec3 middle_at_zero = setup.swivel_zero * bend;
   const Direction middle_side = normalised(glm::dot(setup.frame_y, middle_at_zero), glm::dot(frame_z, middle_at_zero));
   const glm::dvec3 to_pole = target.pole - target.root_position;
   const Direction pole_side = normalised(glm::dot(setup.frame_y, to_pole), glm::dot(frame_z, to_pole));

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numbers>
 
+#include "strider/motion/hanim_names.h"
+
 namespace strider::motion {
 namespace {
 
@@ -176,8 +178,8 @@ Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const Reso
 // The legs, feet, arms and spine, and their rest geometry.
 std::optional<std::string> Walk::read_skeleton() {
   const Skeleton& s = *skeleton_;
-  const auto root = s.find_joint("HumanoidRoot");
-  if (!root || *root != 0) return std::string("the walk needs HumanoidRoot as the skeleton's root joint");
+  const auto root = find_hanim_joint(s, "HumanoidRoot");
+  if (!root || *root != 0) return std::string("the walk needs HumanoidRoot (humanoid_root) as the skeleton's root joint");
   root_ = *root;
   for (int side : {left, right}) {
     auto leg = LimbChain::build(skeleton_, side == left ? Limb::left_leg : Limb::right_leg);
@@ -856,8 +858,10 @@ Walk::FootMotion Walk::stance_motion(int side, double time) const {
     const FootPhase then = foot_phase(side, at);
     const Plant on = plant_of(side, then.strike);
     const double rolled = strides_[side].pitch->at(then.since_strike).x;
-    return shank_lean(side, steady_hip(side, at), rolled_ankle(side, on, rolled), ground_at(gait_.velocity * at).forward) -
-           rolled;
+    const glm::dvec3 hip = steady_hip(side, at);
+    const glm::dvec3 ankle = rolled_ankle(side, on, rolled);
+    // At toe-off the ankle where the trailing leg reaches it (steady_body).
+    return shank_lean(side, hip, ending ? within_reach(side, hip, ankle) : ankle, ground_at(gait_.velocity * at).forward) - rolled;
   };
   FootMotion motion;
   motion.ankle = rolled_ankle(side, plant, pitch);
@@ -885,7 +889,8 @@ glm::dvec3 Walk::swing_ankle(const Swing& swing, double since_lift, const FootMo
 
 // `ankle`, pulled towards `hip` where the leg would otherwise straighten past least_flexion_: a
 // smooth maximum of the knee's flexion and that least, so that a swinging leg keeps its knee's
-// plane (a straight leg has none).
+// plane (a straight leg has none), and a trailing leg short of its foot (the header's comment) meets
+// its swing with the same knee. Bent well beyond the least it changes nothing.
 glm::dvec3 Walk::within_reach(int side, const glm::dvec3& hip, const glm::dvec3& ankle) const {
   const glm::dvec3 leg = ankle - hip;
   const double length = glm::length(leg);
@@ -976,6 +981,9 @@ Walk::Body Walk::steady_body(double time) const {
   const FootPhase trailing = foot_phase(trail, time);
   if (trailing.since_strike <= gait_.stance_time) {
     place_rolled(trail, plant_of(trail, trailing.strike), strides_[trail].pitch->at(trailing.since_strike).x, body);
+    // As in the swing that follows: a trailing leg too short for its foot (a forefoot short for the
+    // step) keeps its knee's least flexion, so that the knee is continuous through toe-off.
+    body.ankle[trail] = within_reach(trail, hip_of(trail, body.hips, pelvis), body.ankle[trail]);
   } else {
     const Stride& stride = strides_[trail];
     const Plant lifted = plant_of(trail, trailing.strike);
@@ -994,7 +1002,9 @@ Walk::Body Walk::steady_body(double time) const {
       // cycle's straight start: the pitch is eased into both ends.
       const double lift_time = trailing.strike + gait_.stance_time;
       const double land_time = trailing.strike + gait_.cycle_time;
-      const double lifting = shank_lean(trail, steady_hip(trail, lift_time), from.ankle, ground_at(gait_.velocity * lift_time).forward);
+      const glm::dvec3 lifting_hip = steady_hip(trail, lift_time);
+      const double lifting = shank_lean(trail, lifting_hip, within_reach(trail, lifting_hip, from.ankle),
+                                        ground_at(gait_.velocity * lift_time).forward);
       const double landing_lean = shank_lean(trail, steady_hip(trail, land_time), to.ankle, ground_at(gait_.velocity * land_time).forward);
       const double arrival = smoothstep(since_lift / stride.swing.duration);
       miss = (1.0 - arrival) * (from.ankle_angle - (lifting - from.pitch)) + arrival * (to.ankle_angle - (landing_lean - to.pitch));

@@ -16,7 +16,10 @@
 #include "strider/motion/joint_limits.h"
 #include "strider/motion/pose.h"
 
+#include "bvh_positions.h"
+
 using namespace strider::motion;
+using namespace strider::motion::testing;
 
 namespace {
 
@@ -44,39 +47,6 @@ BvhError read_error(const std::string& text) {
   return animation.error();
 }
 
-// Joint world positions of one frame, by the BVH rules alone: each joint's rotation channels
-// compose left to right, in degrees; the root's position channels are its position.
-std::vector<glm::dvec3> bvh_positions(const BvhAnimation& animation, std::size_t frame) {
-  const std::span<const double> values = animation.frame(frame);
-  std::vector<glm::dvec3> positions(animation.joints.size());
-  std::vector<glm::dquat> orientations(animation.joints.size());
-  for (std::size_t j = 0; j < animation.joints.size(); ++j) {
-    const BvhJoint& joint = animation.joints[j];
-    glm::dvec3 position = joint.offset;
-    glm::dquat rotation(1.0, 0.0, 0.0, 0.0);
-    for (std::size_t c = 0; c < joint.channels.size(); ++c) {
-      const double value = values[joint.first_channel + c];
-      const int channel = static_cast<int>(joint.channels[c]);
-      glm::dvec3 axis(0.0);
-      axis[channel % 3] = 1.0;
-      if (channel < 3) {
-        REQUIRE(joint.parent == no_parent);
-        position[channel] = value;
-      } else {
-        rotation = rotation * glm::angleAxis(value * pi / 180.0, axis);
-      }
-    }
-    if (joint.parent == no_parent) {
-      positions[j] = position;
-      orientations[j] = rotation;
-    } else {
-      const auto parent = static_cast<std::size_t>(joint.parent);
-      positions[j] = positions[parent] + orientations[parent] * joint.offset;
-      orientations[j] = orientations[parent] * rotation;
-    }
-  }
-  return positions;
-}
 
 const std::string two_joints =
     "HIERARCHY\n"
@@ -174,7 +144,7 @@ TEST_CASE("the writer's hierarchy is the skeleton's", "[bvh]") {
   const Skeleton& little = *little_humanoid();
   const std::vector<Pose> frames{Pose(little)};
   const std::string text = write_bvh(little, frames, 1.0 / 30.0);
-  CHECK(text.starts_with("HIERARCHY\nROOT HumanoidRoot\n{\n\tOFFSET 0 3.8563 0.1296\n"
+  CHECK(text.starts_with("HIERARCHY\nROOT HumanoidRoot\n{\n\tOFFSET 0 0 0\n"
                          "\tCHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation\n"
                          "\tJOINT sacroiliac\n\t{\n"));
   CHECK(text.find("\n\t\tCHANNELS 3 Xrotation Yrotation Zrotation\n") != std::string::npos);
@@ -187,11 +157,21 @@ TEST_CASE("the writer's hierarchy is the skeleton's", "[bvh]") {
     const BvhJoint& joint = animation.joints[j];
     CHECK(joint.name == little.joint_names()[j]);
     CHECK(joint.parent == little.parents()[j]);
-    CHECK(joint.offset == little.rest_offsets()[j]);
+    CHECK(joint.offset == (j == 0 ? glm::dvec3(0.0) : little.rest_offsets()[j]));
     CHECK(joint.channels.size() == (j == 0 ? 6u : 3u));
     const bool leaf = j + 1 == little.joint_count() || little.parents()[j + 1] != static_cast<int>(j);
-    CHECK(joint.end_site == (leaf ? std::optional(glm::dvec3(0.0)) : std::nullopt));
+    CHECK(joint.end_site.has_value() == leaf);
+    if (leaf) CHECK(glm::length(*joint.end_site) > 0.03 * little.body_height());
   }
+  // The hand goes on along the forearm, the head up, the toes forward along the ground.
+  const auto end_of = [&](const char* name) { return *animation.joints[*little.find_joint(name)].end_site; };
+  const double height = little.body_height();
+  const glm::dvec3 forearm = little.rest_offsets()[*little.find_joint("l_wrist")];
+  CHECK(glm::length(end_of("l_wrist")) == Approx(0.108 * height));
+  CHECK(glm::dot(glm::normalize(end_of("l_wrist")), glm::normalize(forearm)) == Approx(1.0));
+  CHECK(end_of("skullbase") == glm::dvec3(0.0, 0.1 * height, 0.0));
+  CHECK(end_of("r_midtarsal").y == 0.0);
+  CHECK(end_of("r_midtarsal").z == Approx(0.038 * height));
   CHECK(animation.frame_time == 1.0 / 30.0);
 }
 
@@ -206,10 +186,13 @@ TEST_CASE("written frames give the same joint positions as forward kinematics", 
   WorldPose world(little);
   for (std::size_t frame = 0; frame < frames.size(); ++frame) {
     forward_kinematics(little, frames[frame], world);
-    const std::vector<glm::dvec3> positions = bvh_positions(animation, frame);
-    for (std::size_t j = 0; j < little.joint_count(); ++j) {
-      const double scale = std::max(1.0, glm::length(world.positions[j]));
-      CHECK(glm::length(positions[j] - world.positions[j]) < 1e-6 * scale);
+    // Both readings of the root's position put every joint where forward kinematics does.
+    for (RootPosition reading : {RootPosition::replaces_offset, RootPosition::adds_to_offset}) {
+      const std::vector<glm::dvec3> positions = bvh_positions(animation, frame, reading);
+      for (std::size_t j = 0; j < little.joint_count(); ++j) {
+        const double scale = std::max(1.0, glm::length(world.positions[j]));
+        CHECK(glm::length(positions[j] - world.positions[j]) < 1e-6 * scale);
+      }
     }
   }
 }

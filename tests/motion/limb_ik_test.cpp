@@ -571,3 +571,165 @@ TEST_CASE("feasible arcs are reported only when asked for", "[limb]") {
   REQUIRE(arcs.has_value());
   CHECK(arcs->count >= 1);
 }
+
+namespace {
+
+RawJoint raw_joint(std::string name, glm::dvec3 centre, std::vector<RawJoint> children = {}) {
+  RawJoint joint;
+  joint.name = std::move(name);
+  joint.centre = centre;
+  joint.children = std::move(children);
+  return joint;
+}
+
+// A humanoid without limits, 1.5 tall: legs whose knees rest `knee_bend` radians off straight about
+// `knee_axis` (knee to ankle turned from straight down, the right leg mirrored), a left arm hanging
+// straight and a right arm held out level to the side.
+SharedSkeleton straight_limbed(double knee_bend = 0.0, glm::dvec3 knee_axis = glm::dvec3(1.0, 0.0, 0.0)) {
+  const auto leg = [&](const std::string& side, double x) {
+    const double mirror = x > 0.0 ? 1.0 : -1.0;
+    const glm::dvec3 axis = glm::normalize(glm::dvec3(knee_axis.x, mirror * knee_axis.y, mirror * knee_axis.z));
+    const glm::dvec3 shank = glm::angleAxis(knee_bend, axis) * glm::dvec3(0.0, -0.45, 0.0);
+    const glm::dvec3 knee(x, 0.55, 0.0);
+    return raw_joint(side + "hip", {x, 1.0, 0.0}, {raw_joint(side + "knee", knee, {raw_joint(side + "ankle", knee + shank)})});
+  };
+  RawHumanoid raw;
+  raw.name = "Straight";
+  raw.roots.push_back(raw_joint(
+      "HumanoidRoot", {0.0, 1.0, 0.0},
+      {leg("l_", 0.1), leg("r_", -0.1),
+       raw_joint("vl5", {0.0, 1.1, 0.0},
+                 {raw_joint("l_shoulder", {0.2, 1.45, 0.0}, {raw_joint("l_elbow", {0.2, 1.15, 0.0}, {raw_joint("l_wrist", {0.2, 0.9, 0.0})})}),
+                  raw_joint("r_shoulder", {-0.2, 1.45, 0.0},
+                            {raw_joint("r_elbow", {-0.5, 1.45, 0.0}, {raw_joint("r_wrist", {-0.75, 1.45, 0.0})})}),
+                  raw_joint("skullbase", {0.0, 1.5, 0.0})})}));
+  auto built = Skeleton::build(raw);
+  REQUIRE(built.ok());
+  return std::make_shared<const Skeleton>(std::move(built).value());
+}
+
+LimbChain chain_of(const SharedSkeleton& skeleton, Limb limb) {
+  auto chain = LimbChain::build(skeleton, limb);
+  REQUIRE(chain.ok());
+  return std::move(chain).value();
+}
+
+glm::dvec3 rest_bend_axis(const LimbChain& chain) {
+  const Skeleton& skeleton = chain.skeleton();
+  return glm::normalize(glm::cross(skeleton.rest_offsets()[chain.middle_joint()], skeleton.rest_offsets()[chain.end_joint()]));
+}
+
+// The limb solved, without limits, to a goal `fraction` of its reach from its root along `direction`,
+// at swivel 0: where its middle joint stands off the root-to-end line.
+glm::dvec3 bent_side(const LimbChain& chain, const glm::dvec3& direction, double fraction, LimbSolution& solution) {
+  const Skeleton& skeleton = chain.skeleton();
+  LimbGoal goal;
+  goal.position = skeleton.rest_centres()[chain.root_joint()] + fraction * chain.max_reach() * glm::normalize(direction);
+  LimbOptions options;
+  options.enforce_limits = false;
+  options.swivel.mode = SwivelMode::angle;
+  Pose pose(skeleton);
+  solution = chain.solve(goal, options, pose);
+  return middle_side(chain, world_of(skeleton, pose));
+}
+
+}  // namespace
+
+TEST_CASE("a limb straight at rest hinges about the lateral axis: a knee flexes back, an elbow forward", "[limb]") {
+  // Knees 0.9 degrees hyperextended and 0.8 knock-kneed, as JinLOA1's: a rest bend axis 41 degrees
+  // off the lateral axis.
+  const glm::dvec3 jin_knee = glm::normalize(glm::dvec3(-0.9, 0.0, 0.8));
+  const SharedSkeleton skeleton = straight_limbed(std::hypot(0.9, 0.8) * pi / 180.0, jin_knee);
+  for (Limb limb : {Limb::left_leg, Limb::right_leg}) {
+    const LimbChain leg = chain_of(skeleton, limb);
+    INFO("leg " << static_cast<int>(limb));
+    CHECK(std::abs(rest_bend_axis(leg).x) < 0.8);
+    CHECK(leg.hinge_axis().x > 0.9999);  // the shank turns back about +x
+    CHECK(glm::dot(leg.hinge_axis(), glm::normalize(leg.skeleton().rest_offsets()[leg.middle_joint()] +
+                                                    leg.skeleton().rest_offsets()[leg.end_joint()])) == Approx(0.0).margin(1e-12));
+    LimbSolution solution;
+    CHECK(bent_side(leg, {0.0, -1.0, 0.0}, 0.7, solution).z > 0.99);  // the knee forward, the shank back
+    CHECK(solution.reached);
+    CHECK(solution.hinge_angle > 0.5);  // flexion is the positive turn from full extension
+  }
+  // The hanging left arm turns its forearm forward about -x; the right arm held out level (along -x)
+  // turns it forward about +y. Either way the elbow goes back.
+  const LimbChain hanging = chain_of(skeleton, Limb::left_arm);
+  const LimbChain level = chain_of(skeleton, Limb::right_arm);
+  CHECK(glm::length(hanging.hinge_axis() - glm::dvec3(-1.0, 0.0, 0.0)) < 1e-12);
+  CHECK(glm::length(level.hinge_axis() - glm::dvec3(0.0, 1.0, 0.0)) < 1e-12);
+  LimbSolution solution;
+  CHECK(bent_side(hanging, {0.0, -1.0, 0.0}, 0.6, solution).z < -0.99);
+  CHECK(solution.hinge_angle > 0.5);
+  CHECK(bent_side(level, {-1.0, 0.0, 0.0}, 0.6, solution).z < -0.99);
+  CHECK(solution.hinge_angle > 0.5);
+}
+
+TEST_CASE("the rest bend is the hinge from straight_rest_bend on; the Little's are its rest bends", "[limb]") {
+  const glm::dvec3 diagonal = glm::normalize(glm::dvec3(1.0, 0.0, 1.0));
+  const double degree = pi / 180.0;
+  const LimbChain bent = chain_of(straight_limbed(straight_rest_bend + 1.0 * degree, diagonal), Limb::left_leg);
+  CHECK(glm::length(bent.hinge_axis() - rest_bend_axis(bent)) < 1e-12);
+  CHECK(bent.hinge_axis().z == Approx(diagonal.z).margin(1e-9));
+  const LimbChain nearly = chain_of(straight_limbed(straight_rest_bend - 1.0 * degree, diagonal), Limb::left_leg);
+  // Across the limb's rest direction (root to end) and the forward axis: +x as nearly as the leg's
+  // lean to the side lets it.
+  const glm::dvec3 rest_direction = nearly.skeleton().rest_offsets()[nearly.middle_joint()] + nearly.skeleton().rest_offsets()[nearly.end_joint()];
+  CHECK(nearly.hinge_axis().z == 0.0);
+  CHECK(glm::dot(nearly.hinge_axis(), rest_direction) == Approx(0.0).margin(1e-15));
+  CHECK(nearly.hinge_axis().x > 0.999);
+  // An exactly straight limb with one limited axis turns about that axis (the walk tests' LongLegs).
+  RawHumanoid raw = straight_limbed()->to_raw();
+  raw.roots[0].children[0].children[0].limits[Axis::z] = AngleRange{-2.0, 0.0};
+  const LimbChain limited = chain_of(std::make_shared<const Skeleton>(Skeleton::build(raw).value()), Limb::left_leg);
+  CHECK(limited.hinge_axis() == glm::dvec3(0.0, 0.0, 1.0));
+  // The Little's limbs all bend 7 degrees or more at rest: their hinges, which humanoid.describe
+  // reports, are their rest bend axes.
+  for (Limb limb : all_limbs) {
+    const LimbChain chain = chain_of(limb);
+    INFO("limb " << static_cast<int>(limb));
+    CHECK(glm::length(chain.hinge_axis() - rest_bend_axis(chain)) < 1e-15);
+  }
+}
+
+TEST_CASE("a pole swivel bends a limb without limits one way, continuously, through full extension and beyond", "[limb]") {
+  // Knees straight at rest, and JinLOA1's, whose hinge axis is not square to thigh and shank.
+  const double degree = pi / 180.0;
+  for (const SharedSkeleton& skeleton : {straight_limbed(), straight_limbed(1.2 * degree, glm::normalize(glm::dvec3(-0.9, 0.0, 0.8)))}) {
+    for (Limb limb : {Limb::left_leg, Limb::right_leg}) {
+      const LimbChain leg = chain_of(skeleton, limb);
+      INFO("knee rest bend " << std::acos(glm::dot(glm::normalize(skeleton->rest_offsets()[leg.middle_joint()]),
+                                                   glm::normalize(skeleton->rest_offsets()[leg.end_joint()]))) << ", leg "
+                             << static_cast<int>(limb));
+      const glm::dvec3 hip = skeleton->rest_centres()[leg.root_joint()];
+      LimbOptions options;
+      options.swivel.mode = SwivelMode::pole;
+      Pose pose(*skeleton);
+      glm::dquat previous_root(1.0, 0.0, 0.0, 0.0);
+      double largest_turn = 0.0;
+      double least_hinge = pi;
+      int bent = 0;
+      // The ankle goal sweeps, a little ahead and to the side, from 70% of the leg's reach to 120% and
+      // back, the walk's pole far ahead of it.
+      for (int step = 0; step <= 2000; ++step) {
+        const double fraction = 0.7 + 0.5 * std::sin(pi * step / 2000.0);
+        LimbGoal goal;
+        goal.position = hip + fraction * leg.max_reach() * glm::normalize(glm::dvec3(0.05, -1.0, 0.15));
+        options.swivel.pole = goal.position + glm::dvec3(0.0, 1.5, 15.0);
+        least_hinge = std::min(least_hinge, leg.solve(goal, options, pose).hinge_angle);
+        const glm::dquat& root = pose.local_rotations[leg.root_joint()];
+        if (step > 0) largest_turn = std::max(largest_turn, 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(root, previous_root)))));
+        previous_root = root;
+        if (fraction < 0.99) {  // bent: the knee forward, on the pole's side
+          CHECK(middle_side(leg, world_of(*skeleton, pose)).z > 0.98);
+          ++bent;
+        }
+      }
+      CHECK(bent > 500);
+      // Radians between goals at most 0.0008 of the reach apart: the hip turns by about half what the
+      // knee does as it straightens, and never flips about the leg.
+      CHECK(largest_turn < 0.05);
+      CHECK(least_hinge > -0.03);  // never hyperextended beyond the rest pose's 1.2 degrees
+    }
+  }
+}

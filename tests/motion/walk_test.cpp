@@ -585,3 +585,25 @@ TEST_CASE("gait changes out of order are refused", "[walk]") {
   REQUIRE_FALSE(walk.ok());
   CHECK(walk.error() == "gait changes must come in order, each after the walk's start and the change before");
 }
+
+TEST_CASE("a trailing leg short of its foot keeps its knee continuous through toe-off", "[walk]") {
+  // LongLegs with the ball 10 cm ahead of the ankle rather than 16 (6% of its height, a human's 8%):
+  // at toe-off the hip is 1.006 times as far from the planted ball as the leg and the foot reach, so
+  // through pre-swing the leg is short of its foot. It keeps its knee's least flexion there as in
+  // the swing that follows: no jump of the knee from straight to that flexion at toe-off.
+  RawHumanoid raw = long_legged()->to_raw();
+  for (RawJoint& leg : raw.roots[0].children[0].children) leg.children[0].children[0].children[0].centre.z = 0.10;
+  auto built = Skeleton::build(raw);
+  REQUIRE(built.ok());
+  const SharedSkeleton skeleton = std::make_shared<const Skeleton>(std::move(built).value());
+  const Walk walk = walk_of(skeleton, gait_for(*skeleton));
+  const double cycle = walk.gait().cycle_time;
+  const Recording fine = record(walk, 0.0, cycle, 20000.0);
+  // A jump turns a joint as far between frames however fine they are; a rate does not.
+  CHECK(fastest_turn(fine) <= 1.5 * fastest_turn(record(walk, 0.0, cycle, 5000.0)));
+  double least_knee = pi;
+  for (const WorldPose& world : fine.worlds) {
+    for (const char* side : {"l_", "r_"}) least_knee = std::min(least_knee, knee_flexion(*skeleton, world, side));
+  }
+  CHECK(least_knee > 1.4 * degree);
+}

@@ -69,6 +69,10 @@ struct BvhError {
   std::string message;  // "source:line: what is wrong"
 };
 
+// Whether `text` is BVH by its content: its first word (after any byte order mark and white space)
+// is HIERARCHY.
+bool is_bvh_text(std::string_view text);
+
 // Reads BVH text with LF, CRLF or mixed line endings; joint names run to the end of their line.
 // `source` names the input in error messages. One hierarchy (ROOT) only.
 Result<BvhAnimation, BvhError> read_bvh(std::string_view text, std::string_view source);
@@ -77,11 +81,14 @@ Result<BvhAnimation, BvhError> read_bvh(std::string_view text, std::string_view 
 Result<BvhAnimation, BvhError> read_bvh_file(const std::string& path);
 
 // Writes `frames` of `skeleton`, one frame every `frame_time` seconds, in the skeleton's joint
-// order. OFFSETs are skeleton.rest_offsets() (the root's: its rest centre). The root has the
-// channels "Xposition Yposition Zposition Xrotation Yrotation Zrotation", every other joint the
-// three rotations, so a joint's rotation is rotation_from_euler of its channels: the library's own
-// Euler order. The root's position channels are its rest centre plus the root translation. A leaf
-// joint gets an End Site at its first site, or at its centre when it has none. Each angle is
+// order. OFFSETs are skeleton.rest_offsets(), but the root's is 0 0 0 (as in the CMU files), and its
+// position channels are its rest centre plus the root translation: so readers that add the root's
+// OFFSET to its position (three.js's BVHLoader) and readers that replace it (PyMO, read_bvh) put the
+// figure in the same place. The root has the channels "Xposition Yposition Zposition Xrotation
+// Yrotation Zrotation", every other joint the three rotations, so a joint's rotation is
+// rotation_from_euler of its channels: the library's own Euler order. A leaf joint gets an End Site
+// at its first site, or where its body part ends (a hand, the head, the toes: by the part's length
+// as a fraction of body height, bvh.cpp), never at its own centre. Each angle is
 // unwrapped against the previous frame, so a joint turning through 180 degrees does not jump by
 // 360. Numbers are written in the shortest fixed notation that reads back to the same double.
 // Throws std::invalid_argument when frame_time is not finite and positive, a pose is not valid for

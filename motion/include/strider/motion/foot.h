@@ -12,9 +12,12 @@
 //         <side>calcaneous_post (earlier spellings), or <side>heel;
 //   ball: the midpoint of <side>metatarsal_phalanx_1_pt and <side>metatarsal_phalanx_5_pt, or one
 //         of them, or <side>ball.
-// Otherwise derived from the foot's joints:
-//   ball: the centre of the ankle's child joint (midtarsal or metatarsophalangeal), which rests on
-//         the ground in H-Anim's low levels of articulation;
+// Otherwise derived:
+//   ball: where the foot has a toe-tip site (<side>forefoot_tip, or H-Anim 1.x's <side>middistal_tip),
+//         on the sole at the tip's height, ball_toward_tip of the way from the ankle to the tip
+//         along the ground (a human's metatarsal heads lie some 14 cm ahead of the ankle, the toe
+//         tips 20 cm: the mid-foot joint of H-Anim's low levels of articulation lies well short of
+//         the ball); else the centre of the ankle's child joint (midtarsal or metatarsophalangeal);
 //   heel: on the sole (the ball's height), behind the ankle by heel_behind_ankle times the ankle's
 //         distance to the ball along the ground, in line with the ankle. For a human foot the ankle
 //         lies some 14 cm behind the ball and the back of the heel 5 cm behind the ankle.
@@ -31,6 +34,7 @@
 namespace strider::motion {
 
 inline constexpr double heel_behind_ankle = 0.35;  // of the ankle-to-ball distance along the ground
+inline constexpr double ball_toward_tip = 0.7;     // of the ankle-to-toe-tip distance along the ground
 
 enum class FootSide { left, right };
 

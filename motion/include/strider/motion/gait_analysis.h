@@ -1,7 +1,9 @@
 #pragma once
 // Gait analysis: what a biomechanics reviewer measures of a walk from its joints' world positions,
-// the feet's contact points (foot.h) and the contacts its frames report, and how it compares with
-// a normative gait.
+// the feet's contact points (foot.h) and the feet's contacts, and how it compares with a normative
+// gait. A generated Walk reports its contacts with its frames (analyse_walk); recorded motion, a
+// motion capture say, has poses only, and its contacts are derived from the contact points' heights
+// and speeds (analyse_motion, by the rule below). Both are then measured the same way.
 //
 // Here, unlike the rest of the library, angles are in degrees, as gait tables give them. Phases are
 // fractions of the gait cycle from a foot's heel strike; lengths are fractions of the body height.
@@ -14,11 +16,14 @@
 // the next).
 
 #include <array>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "strider/motion/pose.h"
 #include "strider/motion/result.h"
+#include "strider/motion/skeleton.h"
 #include "strider/motion/walk.h"
 
 namespace strider::motion {
@@ -88,9 +93,46 @@ struct GaitAnalysis {
 };
 
 // Samples `walk` at `fps` from `from` (s) for a little over three cycles and measures one whole cycle
-// from its first left heel strike. Errors: fewer than two left heel strikes in that time (a walk
-// that stops), feet that never leave the ground.
+// from its first left heel strike (a foot's first frame on the ground after a frame off it), with
+// the contacts the walk reports. Errors: fewer than two left heel strikes in that time (a walk that
+// stops), feet that never leave the ground.
 Result<GaitAnalysis, std::string> analyse_walk(const Walk& walk, double from = 0.0, double fps = 1200.0,
                                                const NormativeGait& normal = normal_gait());
+
+// The contacts of recorded motion, each contact point (heel, ball; foot.h) on its own:
+//   - its speed at a frame is its displacement from contact_speed_window before the frame to as long
+//     after (whole frames, at least one, clamped to the motion's ends) over that time; the walking
+//     speed is the root's horizontal travel from the first frame to the last over the duration;
+//   - the ground is the straight line, along the root's travel, that best fits (least squares) the
+//     heights of the points at the frames where they move slower than contact_speed times the
+//     walking speed (a capture's floor may slope);
+//   - a point is down where it moves slower than that and lies less than contact_height times the
+//     body height above the ground;
+//   - where a point rests exactly in a stretch down (moves at most rest_displacement times the body
+//     height into or out of a frame), it is down there just where it rests, the whole of each rest
+//     that meets the stretch: motion without noise (a generated walk) so gets its contacts to the
+//     frame, where the thresholds come early or late on a point that stops or starts smoothly. A
+//     captured point never rests exactly and keeps the stretch;
+//   - a point up for less than shortest_lift between two stretches down is taken as down (noise, no
+//     step).
+// A heel strike is then a foot's first frame down after a frame with both its points up.
+inline constexpr double contact_speed = 0.25;               // of the walking speed
+inline constexpr double contact_height = 0.02;              // of the body height
+inline constexpr double rest_displacement = 1e-9;           // of the body height
+inline constexpr double contact_speed_window = 1.0 / 60.0;  // s, either side of a frame
+inline constexpr double shortest_lift = 0.1;                // s
+
+// Recorded motion: `frames`, poses of `skeleton` frame_time s apart, frame i at i * frame_time s.
+// The contacts of each frame, by the rule above. Errors: fewer than two frames, a frame time not
+// finite and positive, a frame that is not a pose of the skeleton (validate_pose), no H-Anim legs
+// and feet (l_/r_ hip, knee, and foot_points), a root that does not travel.
+Result<std::vector<FootContacts>, std::string> motion_contacts(const Skeleton& skeleton, std::span<const Pose> frames,
+                                                               double frame_time);
+// Measures recorded motion as analyse_walk measures a walk, over one whole cycle from its first left
+// heel strike, with the contacts motion_contacts derives; the peak joint speed is over all frames.
+// Errors: motion_contacts's; fewer than two left heel strikes, or no right one between them; frames
+// ending within the right leg's cycle.
+Result<GaitAnalysis, std::string> analyse_motion(const Skeleton& skeleton, std::span<const Pose> frames, double frame_time,
+                                                 const NormativeGait& normal = normal_gait());
 
 }  // namespace strider::motion

@@ -7,6 +7,19 @@
 // Frames and units are those of skeleton.h. Goals are given in world (the humanoid frame of the
 // pose's root) or in the limb root's parent frame (the frame the root's local rotation is in).
 //
+// The hinge axis. A middle joint bent at rest by straight_rest_bend (5 degrees) or more turns about
+// its rest bend axis (upper x lower), and flexes the way it bends at rest. A smaller rest bend says
+// nothing of the hinge: a limb modelled straight is a fraction of a degree off straight in any
+// direction (JinLOA1's knees: 0.9 degrees hyperextended and 0.8 knock-kneed, a bend axis 41 degrees
+// off the lateral axis). Such a limb turns about the middle joint's limited axis where exactly one
+// is limited, else about the axis across the limb's rest direction (root to end) and the humanoid's
+// forward axis, signed so that flexion takes a knee's lower segment back (the shank) and any other
+// middle joint's forward (an elbow's forearm forward and up): +X for a hanging leg, -X for a
+// hanging arm, -Y for a left arm held out level. A knee is a middle joint named l_knee or r_knee
+// (hanim_names.h). A limb straight at rest flexes by positive turns about its axis. Of the two hinge
+// angles that reach a distance, either side of full extension, the flexing one is taken unless the
+// limits rule it out: a limb without limits always bends the one way, through full extension too.
+//
 // The hinge angle follows from the root-to-goal distance in closed form. What is left is the
 // swivel angle psi of the middle joint about the line from the root to the end joint (to the goal,
 // where it is reached). psi = 0 where the hinge axis lies in the plane of that line and the hinge
@@ -45,6 +58,10 @@ namespace strider::motion {
 
 enum class Limb { left_arm, right_arm, left_leg, right_leg };
 
+// Below this rest bend (radians, 5 degrees) a limb counts as straight at rest: its hinge axis comes
+// from its limits or from the humanoid's axes, not from the bend (the header's comment).
+inline constexpr double straight_rest_bend = 0.087266462599716478;
+
 enum class GoalFrame {
   world,         // the humanoid frame of the pose (root translation and all ancestors applied)
   chain_parent,  // the frame of the limb root's parent joint
@@ -68,7 +85,9 @@ struct LimbGoal {
 
 enum class SwivelMode {
   angle,      // psi = `angle`, or the feasible psi nearest it
-  pole,       // the middle joint points toward `pole` (a point in the goal frame), or as near as limits let
+  pole,       // the limb bends toward `pole` (a point in the goal frame), or as near as limits let: the middle
+              // joint stands off the root-to-end line on the pole's side (for a hinge axis square to the
+              // limb's segments; else nearly), and the limb flexes that way from full extension too
   automatic,  // the middle of the largest feasible psi arc (the thesis's rule); 0 when all psi are feasible
   closest,    // the feasible psi nearest `angle`, the previous frame's psi: no flips between frames
 };
@@ -159,8 +178,8 @@ class LimbChain {
   int root_joint() const { return root_; }
   int middle_joint() const { return middle_; }
   int end_joint() const { return end_; }
-  // The middle joint's hinge axis in its local frame: the rest bend axis, or its one limited axis
-  // when the limb is straight at rest, or x.
+  // The middle joint's hinge axis in its local frame, unit (the header's comment): the rest bend
+  // axis, or for a limb straight at rest its one limited axis or the axis across the limb and forward.
   const glm::dvec3& hinge_axis() const { return hinge_axis_; }
   // Longest and shortest root-to-end distances the hinge (within its limits) allows, model units.
   double max_reach() const { return max_reach_; }
@@ -202,7 +221,7 @@ class LimbChain {
   Target target_of(const LimbGoal& goal, const LimbOptions& options, const Pose& pose) const;
   glm::dquat aimed_from(const Target& target, const glm::dvec3& end) const;
   Placement place_at_reach(const Target& target, const HingeChoices& hinge, const LimbOptions& options) const;
-  detail::Direction swivel_toward(const Target& target, const SwivelSetup& setup) const;
+  detail::Direction swivel_toward(const Target& target, const SwivelSetup& setup, double side) const;
   void place_nearest(Target& target, const HingeChoices& hinge, Placement& placed) const;
   void measure(const Target& target, const LimbRotations& rotations, LimbSolution& solution) const;
   LimbSolution solve_rotations(const LimbGoal& goal, const LimbOptions& options, const Pose& pose,
@@ -224,7 +243,8 @@ class LimbChain {
   double distance_amplitude_ = 0.0;  // sqrt(b^2 + c^2)
   detail::Direction longest_hinge_;  // the hinge angle of the longest reach, atan2(c, b)
   double longest_hinge_angle_ = 0.0;
-  double rest_side_ = 1.0;        // which of the two hinge solutions bends the way the rest pose does
+  double flexion_side_ = 1.0;     // which of the two hinge solutions flexes (the header's comment): +1 or -1
+  double bend_sign_ = 1.0;        // flexed, the middle joint stands off the line along bend_sign_ (end x hinge)
   detail::EulerBox root_box_;         // the root's limits, as nearest_in_limits reads them
   detail::EulerBox end_box_;
   detail::EndCircle end_circle_;      // the end's centre along the allowed hinge angles, root frame

@@ -49,6 +49,7 @@ struct RawHumanoid {
   glm::dvec3 centre{0.0};  // the humanoid's reference point, humanoid frame
   std::vector<RawJoint> roots;  // a valid humanoid has exactly one
   std::string source;  // file name or other label used in error messages
+  std::vector<std::string> notes;  // what the reader left out of the file, one kind a line
   bool operator==(const RawHumanoid&) const = default;
 };
 

@@ -26,6 +26,14 @@
 // reach its foot with the knee flexing towards toe-off. So every joint angle is continuous in value
 // and rate through contact, foot flat, heel-off, toe-off and the swing.
 //
+// That needs a forefoot long enough for the step: at toe-off the hip must be nearer the planted ball
+// than the leg's longest reach plus the ankle-to-ball distance, by some 3% for the knee to flex into
+// toe-off (the Little: 0.971 of it, LongLegs 0.928, at the default step). A ball some 8% of body
+// height ahead of the ankle, a human's, gives that. Where the forefoot is shorter (BoxMan's 5.2%:
+// 1.033 of the reach; JinLOA1's 2.7%: 1.080), the trailing leg is short of its foot through
+// pre-swing: it keeps its knee's least flexion there, as a swinging leg does, so that the knee is
+// continuous through toe-off, and the reported ball leaves its place.
+//
 // Knee flexions here are measured from the rest pose: on a humanoid whose knees rest bent (the
 // Little's, 18 degrees) the curve has the shape it has from straight, offset by that bend.
 
