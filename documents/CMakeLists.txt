@@ -1,5 +1,7 @@
-# strider::documents — motion documents in JSON, read into and written from strider::motion specs.
+# strider::documents — motion documents in JSON, read into and written from strider::motion specs;
+# glTF 2.0 export of a skeleton's poses.
 add_library(strider_documents
+  src/gltf.cpp
   src/motion_document.cpp
 )
 add_library(strider::documents ALIAS strider_documents)
