@@ -1,10 +1,13 @@
 // strider: the command-line tool. Exit codes: 0 success, 1 a model that cannot be loaded, 2 bad arguments.
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -15,10 +18,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "strider/documents/gltf.h"
 #include "strider/documents/motion_document.h"
 #include "strider/motion/bvh.h"
+#include "strider/motion/clip.h"
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/gait_analysis.h"
+#include "strider/motion/humanoid_file.h"
 #include "strider/motion/humanoid_xml.h"
 #include "strider/motion/keyframed_motion.h"
 #include "strider/motion/pose.h"
@@ -34,11 +40,14 @@ constexpr const char* main_help = R"(usage: strider <command> [options]
 commands:
   info [FILE]   print a humanoid's joint tree with centres, limits and body height
   fk [FILE]     print the world position and orientation of every joint of a pose, as JSON
-  walk [FILE]   generate a walk and print its frames as JSON, or write them as BVH
+  walk [FILE]   generate a walk and print its frames as JSON, or write them as BVH or glTF
   motion FILE   sample a motion document and print its frames as JSON, or write them as BVH
-  gait-report [FILE]  measure a walk against the normal gait and write the gait report page
+  clip FILE.bvh sample a motion capture, on its own humanoid or retargeted onto another or glTF
+  gait-report [FILE]  measure a walk against the normal gait (and a motion capture's, with --clip)
+                      and write the gait report page
 
 Without FILE the embedded default humanoid (the thesis's "Little", models/little.xml) is used.
+FILE is a humanoid in the thesis's XML format or an H-Anim X3D file, told apart by their content.
 "strider <command> --help" describes each command.
 )";
 
@@ -84,7 +93,11 @@ walk options:
   --from-standing    stand until time 0, then start (otherwise the walk is under way at 0)
   --stop-after S     stop at the first heel strike after S seconds and stand
   --json             print the frames as JSON (the default)
+  --positions        print each JSON frame with every joint's world position (model units)
   --bvh FILE         write the frames as BVH to FILE instead of printing JSON
+  --gltf FILE        write them as glTF 2.0 to FILE instead: binary for FILE.glb, text for FILE.gltf
+                     (a node per joint, an animation of their rotations and the root's translation;
+                     lengths in model units, taken as metres)
 )";
 
 constexpr const char* motion_help = R"(usage: strider motion FILE [--humanoid XML [file frame options]] [motion options]
@@ -99,7 +112,11 @@ motion options:
   --humanoid XML     the humanoid the motion moves (default: the embedded Little); the file frame
                      options apply to it
   --fps F            frames per second, default 60, at most 1000
+  --positions        print each JSON frame with every joint's world position (model units)
   --bvh OUT          write the frames as BVH to OUT instead of printing JSON
+  --gltf OUT         write them as glTF 2.0 to OUT instead: binary for OUT.glb, text for OUT.gltf
+                     (a node per joint, an animation of their rotations and the root's translation;
+                     lengths in model units, taken as metres)
 )";
 
 constexpr const char* gait_report_help = R"(usage: strider gait-report [FILE] [file frame options] [gait options] --out FILE.html
@@ -108,7 +125,9 @@ Measures a straight walk of the humanoid as a biomechanics reviewer would (from 
 positions and its feet's contacts, over one gait cycle from the left heel strike) against OpenSim's
 normal gait, prints the figures, and writes the gait report page to --out: hip, knee and ankle
 angles over the cycle beside the normal curves, the foot contact diagram, the pelvis's excursions
-and the table of figures. The page is self-contained HTML with SVG charts.
+and the table of figures. The page is self-contained HTML with SVG charts. With --clip it measures
+a motion capture of a walk the same way, its contacts derived from the feet's heights and speeds
+(gait_analysis.h), and shows its curves, contacts, pelvis and figures beside the walk's.
 
 gait options (any consistent subset; formulas 4.6-4.11 derive the rest; none: 110 steps/min):
   --speed V                  walking speed, model units/s
@@ -122,6 +141,35 @@ gait options (any consistent subset; formulas 4.6-4.11 derive the rest; none: 11
   --stance-knee-flexion DEG  the knee's loading-response peak from the rest pose, degrees (default 15)
   --arm-swing DEG            degrees (default 15)
   --out FILE                 where to write the page (required)
+
+recorded walk options:
+  --clip FILE.bvh            a BVH motion capture of a walk (CMU / MotionBuilder or H-Anim joint
+                             names), measured beside the generated walk
+  --first-frame N            the clip starts at frame N of the file (default 0; CMU captures want 1:
+                             their frame 0 is a standing reference pose)
+  --clip-up AXIS, --clip-forward AXIS, --clip-scale S
+                             the clip file's frame, as the file frame options are FILE's (default +y,
+                             +z, 1: CMU captures need none, or --clip-scale 0.056444 for metres)
+)";
+
+constexpr const char* clip_help = R"(usage: strider clip FILE.bvh [file frame options] [clip options]
+
+Reads the BVH motion capture FILE as a humanoid (its hierarchy, CMU / MotionBuilder joint names
+mapped to H-Anim's) and a clip (its frames), and samples the clip, on the capture's own humanoid or
+retargeted onto another, printing its frames as JSON like "strider walk" or writing BVH or glTF.
+The file frame options apply to FILE: CMU captures are +Y up, facing +Z, in 1/0.45 inch (--scale
+0.056444 gives metres).
+
+clip options:
+  --first-frame N    the clip starts at frame N of the file (default 0; CMU captures want 1: their
+                     frame 0 is a standing reference pose)
+  --onto XML|little  retarget the clip onto this humanoid (H-Anim frame), or the embedded Little
+  --from S, --to S   the span sampled, seconds (default 0 and the clip's duration)
+  --loop             past its end the clip starts again, moved on by its travel
+  --fps F            frames per second, default 60, at most 1000
+  --positions        print each JSON frame with every joint's world position (model units)
+  --bvh OUT          write the frames as BVH to OUT instead of printing JSON
+  --gltf OUT         write them as glTF 2.0 to OUT instead (.glb binary, .gltf text)
 )";
 
 constexpr double max_motion_seconds = 3600.0;
@@ -208,11 +256,12 @@ Arguments parse_arguments(std::span<char*> args, std::initializer_list<std::stri
 
 std::optional<SharedSkeleton> load(const Arguments& args) {
   if (!args.file) return little_humanoid();
-  auto raw = read_humanoid_xml_file(*args.file, args.frame);
+  auto raw = read_humanoid_file(*args.file, args.frame);
   if (!raw) {
     std::cerr << "strider: " << raw.error().message << "\n";
     return std::nullopt;
   }
+  for (const std::string& note : raw.value().notes) std::cerr << "strider: " << note << "\n";
   auto skeleton = Skeleton::build(raw.value());
   if (!skeleton) {
     std::cerr << "strider: " << skeleton.error().message << "\n";
@@ -344,28 +393,80 @@ std::optional<std::string> read_text(const std::string& path, std::size_t limit)
   return text;
 }
 
-// Writes `frames` as BVH to the --bvh file, or prints them as JSON after the fields of `header`.
-int write_frames(const Skeleton& skeleton, const std::vector<Pose>& frames, double fps, const Arguments& args,
-                 nlohmann::ordered_json header) {
+// Where the frames go: to the files of --bvh and --gltf, or printed as JSON.
+struct FrameOutput {
+  std::optional<std::string> bvh;
+  std::optional<std::string> gltf;
+  strider::documents::GltfContainer container = strider::documents::GltfContainer::glb;
+  bool positions = false;  // JSON frames with every joint's world position
+};
+
+strider::documents::GltfContainer container_of(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (extension == ".glb") return strider::documents::GltfContainer::glb;
+  if (extension == ".gltf") return strider::documents::GltfContainer::gltf;
+  throw UsageError{"--gltf: \"" + path + "\" ends in neither .glb (binary glTF) nor .gltf (glTF text)"};
+}
+
+FrameOutput frame_output_of(const Arguments& args) {
+  FrameOutput output;
   for (const auto& [name, path] : args.options) {
-    if (name != "--bvh") continue;
-    std::ofstream file(path, std::ios::binary);
-    write_bvh(file, skeleton, frames, 1.0 / fps);
-    if (!file) {
-      std::cerr << "strider: cannot write " << path << "\n";
-      return 1;
-    }
-    return 0;
+    if (name == "--bvh") output.bvh = path;
+    if (name == "--gltf") output.gltf = path;
   }
+  if (output.gltf) output.container = container_of(*output.gltf);
+  output.positions = args.has("--positions");
+  if ((output.bvh || output.gltf) && (args.has("--json") || output.positions)) {
+    throw UsageError{"--json and --positions print JSON, --bvh and --gltf write files: choose one"};
+  }
+  return output;
+}
+
+int write_file(const std::string& path, const std::string& bytes) {
+  std::ofstream file(path, std::ios::binary);
+  file << bytes;
+  if (!file) {
+    std::cerr << "strider: cannot write " << path << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+// Writes the BVH and glTF files of `output`; the glTF's animation is called `animation`.
+int write_files(const Skeleton& skeleton, const std::vector<Pose>& frames, double fps, const FrameOutput& output,
+                const std::string& animation) {
+  try {
+    if (output.bvh && write_file(*output.bvh, write_bvh(skeleton, frames, 1.0 / fps)) != 0) return 1;
+    if (!output.gltf) return 0;
+    return write_file(*output.gltf, strider::documents::write_gltf(skeleton, frames, 1.0 / fps,
+                                                                   {.container = output.container, .animation_name = animation}));
+  } catch (const std::invalid_argument& error) {
+    std::cerr << "strider: " << error.what() << "\n";
+    return 1;
+  }
+}
+
+// Writes `frames` to the files of `output`, or prints them as JSON after the fields of `header`.
+int write_frames(const Skeleton& skeleton, const std::vector<Pose>& frames, double fps, const FrameOutput& output,
+                 nlohmann::ordered_json header, const std::string& animation) {
+  if (output.bvh || output.gltf) return write_files(skeleton, frames, fps, output, animation);
   header["joints"] = skeleton.joint_names();
   const std::string head = header.dump();
   std::cout << head.substr(0, head.size() - 1) << ",\n \"frames\": [\n";
+  WorldPose world(skeleton);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     nlohmann::json rotations = nlohmann::json::array();
     for (const glm::dquat& q : frames[i].local_rotations) rotations.push_back({q.w, q.x, q.y, q.z});
     const glm::dvec3& t = frames[i].root_translation;
     nlohmann::ordered_json frame = {{"time", static_cast<double>(i) / fps}, {"root_translation", {t.x, t.y, t.z}},
                                     {"rotations", rotations}};
+    if (output.positions) {
+      forward_kinematics(skeleton, frames[i], world);
+      nlohmann::json positions = nlohmann::json::array();
+      for (const glm::dvec3& p : world.positions) positions.push_back({p.x, p.y, p.z});
+      frame["positions"] = std::move(positions);
+    }
     std::cout << "  " << frame.dump() << (i + 1 < frames.size() ? ",\n" : "\n");
   }
   std::cout << " ]}\n";
@@ -383,9 +484,7 @@ int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
   const double fps = option_value(args, "--fps", 60.0);
   if (!(seconds > 0.0 && seconds <= 3600.0)) throw UsageError{"--seconds: must be in (0, 3600]"};
   if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
-  if (args.has("--json") && std::any_of(args.options.begin(), args.options.end(), [](const auto& o) { return o.first == "--bvh"; })) {
-    throw UsageError{"--json and --bvh: choose one"};
-  }
+  const FrameOutput output = frame_output_of(args);
   auto gait = resolve_gait(parameters, skeleton->body_height());
   if (!gait) throw UsageError{gait.error().message};
   WalkEnds ends;
@@ -408,7 +507,68 @@ int run_walk(const SharedSkeleton& skeleton, const Arguments& args) {
       {"fps", fps},
       {"gait", {{"velocity", g.velocity}, {"step_length", g.step_length}, {"step_frequency", g.step_frequency},
                 {"double_support_time", g.double_support_time}}}};
-  return write_frames(*skeleton, frames, fps, args, header);
+  return write_frames(*skeleton, frames, fps, output, header, "walk");
+}
+
+// The BVH file's clip, from frame `first` on (with the clip command, below).
+std::optional<Clip> load_clip(const std::string& path, const FileFrame& frame, std::size_t first);
+
+bool is_clip_option(std::string_view name) {
+  return name == "--clip" || name == "--first-frame" || name == "--clip-up" || name == "--clip-forward" || name == "--clip-scale";
+}
+
+// The clip file's frame: --clip-up, --clip-forward and --clip-scale, read as the file frame options.
+FileFrame clip_frame_of(const Arguments& args) {
+  FileFrame frame;
+  for (const auto& [name, value] : args.options) {
+    if (name == "--clip-scale") frame.scale = parse_list(value, 1, name)[0];
+    if (name != "--clip-up" && name != "--clip-forward") continue;
+    SignedAxis axis{};
+    if (!parse_signed_axis(value, axis)) throw UsageError{name + ": \"" + value + "\" is not one of +x -x +y -y +z -z"};
+    (name == "--clip-up" ? frame.up : frame.forward) = axis;
+  }
+  if (!is_valid(frame)) throw UsageError{"--clip-up and --clip-forward must be perpendicular, --clip-scale positive"};
+  return frame;
+}
+
+// Measures the walk of the --clip file as recorded motion into `recorded`, which stays empty without
+// --clip. Returns the exit code: 0, or 1 when the clip cannot be read or measured.
+int measure_clip(const Arguments& args, std::optional<strider::report::RecordedGait>& recorded) {
+  std::optional<std::string> path;
+  bool clip_options = false;
+  for (const auto& [name, value] : args.options) {
+    if (name == "--clip") path = value;
+    clip_options = clip_options || is_clip_option(name);
+  }
+  if (!path) {
+    if (clip_options) throw UsageError{"--first-frame, --clip-up, --clip-forward and --clip-scale need --clip FILE.bvh"};
+    return 0;
+  }
+  const double first = option_value(args, "--first-frame", 0.0);
+  if (!(first >= 0.0 && first == std::floor(first) && first < 1e9)) throw UsageError{"--first-frame: expected a frame index"};
+  const auto clip = load_clip(*path, clip_frame_of(args), static_cast<std::size_t>(first));
+  if (!clip) return 1;
+  std::vector<Pose> frames;
+  for (std::size_t f = 0; f < clip->frame_count(); ++f) frames.push_back(clip->frame(f));
+  auto analysis = analyse_motion(clip->skeleton(), frames, clip->frame_time());
+  if (!analysis) {
+    std::cerr << "strider: " << *path << ": " << analysis.error() << "\n";
+    return 1;
+  }
+  recorded = {std::filesystem::path(*path).filename().string(), clip->skeleton().body_height(), std::move(analysis).value()};
+  return 0;
+}
+
+// Prints the figures of `a`, the first line after `who`.
+void print_figures(const std::string& who, const GaitAnalysis& a) {
+  std::printf("%s: %.1f steps/min, step %.4f units, %.4f units/s, double support %.1f%%\n", who.c_str(), a.cadence,
+              a.step_length, a.velocity, 100.0 * a.double_support);
+  std::printf("heel-off %.1f%%, toe-off %.1f%%, foot pitch at contact %.1f deg, pelvis vertical %.2f%%, step width %.2f%%\n",
+              100.0 * a.events[0].heel_off, 100.0 * a.events[0].toe_off, a.foot_pitch_at_contact, 100.0 * a.pelvis_vertical,
+              100.0 * a.step_width);
+  std::printf("against the normal gait: hip r %.3f RMS %.1f deg, knee r %.3f RMS %.1f deg, ankle r %.3f RMS %.1f deg\n",
+              a.hip.r, a.hip.rms, a.knee.r, a.knee.rms, a.ankle.r, a.ankle.rms);
+  std::printf("peak joint speed %.0f deg/s (%s)\n", a.peak_joint_speed, a.fastest_joint.c_str());
 }
 
 int run_gait_report(const SharedSkeleton& skeleton, const Arguments& args) {
@@ -419,6 +579,7 @@ int run_gait_report(const SharedSkeleton& skeleton, const Arguments& args) {
       out = text;
       continue;
     }
+    if (is_clip_option(name)) continue;  // measure_clip's
     const double value = parse_list(text, 1, name)[0];
     if (name == "--speed") parameters.velocity = value;
     if (name == "--step-length") parameters.step_length = value;
@@ -434,6 +595,8 @@ int run_gait_report(const SharedSkeleton& skeleton, const Arguments& args) {
   if (!out) throw UsageError{"gait-report: missing --out FILE"};
   auto gait = resolve_gait(parameters, skeleton->body_height());
   if (!gait) throw UsageError{gait.error().message};
+  std::optional<strider::report::RecordedGait> recorded;
+  if (measure_clip(args, recorded) != 0) return 1;
   auto walk = Walk::build(skeleton, gait.value());
   if (!walk) {
     std::cerr << "strider: " << walk.error() << "\n";
@@ -444,17 +607,10 @@ int run_gait_report(const SharedSkeleton& skeleton, const Arguments& args) {
     std::cerr << "strider: " << analysis.error() << "\n";
     return 1;
   }
-  const GaitAnalysis& a = analysis.value();
-  std::printf("humanoid %s: %.1f steps/min, step %.4f units, %.4f units/s, double support %.1f%%\n", skeleton->name().c_str(),
-              a.cadence, a.step_length, a.velocity, 100.0 * a.double_support);
-  std::printf("heel-off %.1f%%, toe-off %.1f%%, foot pitch at contact %.1f deg, pelvis vertical %.2f%%, step width %.2f%%\n",
-              100.0 * a.events[0].heel_off, 100.0 * a.events[0].toe_off, a.foot_pitch_at_contact, 100.0 * a.pelvis_vertical,
-              100.0 * a.step_width);
-  std::printf("against the normal gait: hip r %.3f RMS %.1f deg, knee r %.3f RMS %.1f deg, ankle r %.3f RMS %.1f deg\n",
-              a.hip.r, a.hip.rms, a.knee.r, a.knee.rms, a.ankle.r, a.ankle.rms);
-  std::printf("peak joint speed %.0f deg/s (%s)\n", a.peak_joint_speed, a.fastest_joint.c_str());
+  print_figures("humanoid " + skeleton->name(), analysis.value());
+  if (recorded) print_figures("clip " + recorded->name, recorded->analysis);
   std::ofstream file(*out, std::ios::binary);
-  file << strider::report::gait_report_html({skeleton->name(), skeleton->body_height(), gait.value(), a});
+  file << strider::report::gait_report_html({skeleton->name(), skeleton->body_height(), gait.value(), analysis.value(), recorded});
   if (!file) {
     std::cerr << "strider: cannot write " << *out << "\n";
     return 1;
@@ -467,6 +623,7 @@ int run_motion(const Arguments& args) {
   if (!args.file) throw UsageError{"motion: missing FILE"};
   const double fps = option_value(args, "--fps", 60.0);
   if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
+  const FrameOutput output = frame_output_of(args);
   Arguments humanoid = args;
   humanoid.file.reset();
   for (const auto& [name, path] : args.options) {
@@ -501,7 +658,86 @@ int run_motion(const Arguments& args) {
     motion.value().sample(static_cast<double>(i) / fps, frames.emplace_back(**skeleton));
   }
   const nlohmann::ordered_json header = {{"humanoid", (*skeleton)->name()}, {"fps", fps}, {"duration", duration}};
-  return write_frames(**skeleton, frames, fps, args, header);
+  return write_frames(**skeleton, frames, fps, output, header, "motion");
+}
+
+// The BVH file's clip, from frame `first` on.
+std::optional<Clip> load_clip(const std::string& path, const FileFrame& frame, std::size_t first) {
+  const auto animation = read_bvh_file(path);
+  if (!animation) {
+    std::cerr << "strider: " << animation.error().message << "\n";
+    return std::nullopt;
+  }
+  auto capture = humanoid_from_bvh(animation.value(), path, frame);
+  if (!capture) {
+    std::cerr << "strider: " << capture.error().message << "\n";
+    return std::nullopt;
+  }
+  BvhClipFrames& frames = capture.value().frames;
+  if (first >= frames.rotations.size()) {
+    throw UsageError{"--first-frame: the file has " + std::to_string(frames.rotations.size()) + " frames"};
+  }
+  frames.rotations.erase(frames.rotations.begin(), frames.rotations.begin() + static_cast<std::ptrdiff_t>(first));
+  frames.root_translations.erase(frames.root_translations.begin(),
+                                 frames.root_translations.begin() + static_cast<std::ptrdiff_t>(first));
+  auto skeleton = Skeleton::build(capture.value().humanoid);
+  if (!skeleton) {
+    std::cerr << "strider: " << skeleton.error().message << "\n";
+    return std::nullopt;
+  }
+  auto clip = Clip::build(std::make_shared<const Skeleton>(std::move(skeleton).value()), frames);
+  if (!clip) {
+    std::cerr << "strider: " << path << ": " << clip.error() << "\n";
+    return std::nullopt;
+  }
+  return std::move(clip).value();
+}
+
+int run_clip(const Arguments& args) {
+  if (!args.file) throw UsageError{"clip: missing FILE"};
+  const double fps = option_value(args, "--fps", 60.0);
+  if (!(fps > 0.0 && fps <= 1000.0)) throw UsageError{"--fps: must be in (0, 1000]"};
+  const double first = option_value(args, "--first-frame", 0.0);
+  if (!(first >= 0.0 && first == std::floor(first) && first < 1e9)) throw UsageError{"--first-frame: expected a frame index"};
+  const FrameOutput output = frame_output_of(args);
+  const auto clip = load_clip(*args.file, args.frame, static_cast<std::size_t>(first));
+  if (!clip) return 1;
+  const double from = option_value(args, "--from", 0.0);
+  const double to = option_value(args, "--to", clip->duration());
+  if (!(from >= 0.0 && to >= from && to - from <= max_motion_seconds)) {
+    throw UsageError{"--from, --to: expected 0 <= from <= to, at most " + std::to_string(max_motion_seconds) + " s apart"};
+  }
+  SharedSkeleton target = clip->shared_skeleton();
+  std::optional<Retarget> retarget;
+  for (const auto& [name, value] : args.options) {
+    if (name != "--onto") continue;
+    Arguments onto;
+    if (value != "little") onto.file = value;
+    const auto skeleton = load(onto);
+    if (!skeleton) return 1;
+    auto built = Retarget::build(clip->shared_skeleton(), *skeleton, clip->frame(0));
+    if (!built) {
+      std::cerr << "strider: cannot retarget the clip onto " << value << ": " << built.error() << "\n";
+      return 1;
+    }
+    target = *skeleton;
+    retarget.emplace(std::move(built).value());
+  }
+  const bool loop = args.has("--loop");
+  Pose source(clip->skeleton());
+  std::vector<Pose> frames;
+  for (std::size_t i = 0; static_cast<double>(i) / fps <= to - from + 1e-9; ++i) {
+    const double time = from + static_cast<double>(i) / fps;
+    Pose& pose = frames.emplace_back(*target);
+    if (!retarget) {
+      clip->sample(time, loop, pose);
+      continue;
+    }
+    clip->sample(time, loop, source);
+    retarget->apply(source, pose);
+  }
+  const nlohmann::ordered_json header = {{"humanoid", target->name()}, {"fps", fps}, {"duration", clip->duration()}};
+  return write_frames(*target, frames, fps, output, header, "clip");
 }
 
 int run(int argc, char** argv) {
@@ -532,8 +768,8 @@ int run(int argc, char** argv) {
   }
   if (command == "walk") {
     const Arguments args = parse_arguments(rest, {"--speed", "--step-length", "--cadence", "--seconds", "--fps", "--bvh",
-                                                  "--stop-after"},
-                                           {"--json", "--from-standing"});
+                                                  "--gltf", "--stop-after"},
+                                           {"--json", "--positions", "--from-standing"});
     if (args.help) {
       std::cout << walk_help << frame_help;
       return 0;
@@ -544,7 +780,8 @@ int run(int argc, char** argv) {
   if (command == "gait-report") {
     const Arguments args = parse_arguments(rest, {"--speed", "--step-length", "--cadence", "--double-support",
                                                   "--pelvic-rotation", "--pelvic-tilt", "--lateral-displacement",
-                                                  "--step-width", "--stance-knee-flexion", "--arm-swing", "--out"});
+                                                  "--step-width", "--stance-knee-flexion", "--arm-swing", "--out", "--clip",
+                                                  "--first-frame", "--clip-up", "--clip-forward", "--clip-scale"});
     if (args.help) {
       std::cout << gait_report_help << frame_help;
       return 0;
@@ -552,8 +789,17 @@ int run(int argc, char** argv) {
     const auto skeleton = load(args);
     return skeleton ? run_gait_report(*skeleton, args) : 1;
   }
+  if (command == "clip") {
+    const Arguments args = parse_arguments(rest, {"--first-frame", "--onto", "--from", "--to", "--fps", "--bvh", "--gltf"},
+                                           {"--loop", "--positions"});
+    if (args.help) {
+      std::cout << clip_help << frame_help;
+      return 0;
+    }
+    return run_clip(args);
+  }
   if (command == "motion") {
-    const Arguments args = parse_arguments(rest, {"--humanoid", "--fps", "--bvh"});
+    const Arguments args = parse_arguments(rest, {"--humanoid", "--fps", "--bvh", "--gltf"}, {"--positions"});
     if (args.help) {
       std::cout << motion_help << frame_help;
       return 0;

@@ -9,9 +9,9 @@ bash scripts/build.sh build-image Release -DSTRIDER_BUILD_TESTS=OFF -DCMAKE_INST
 DESTDIR=$root cmake --install build-image
 "$root/usr/local/bin/strider" info >/dev/null
 "$root/usr/local/bin/striderd" --version >/dev/null
-# The installed striderd serves the installed viewer.
+# The installed striderd serves the installed viewer, found beside it.
 log=$(mktemp)
-"$root/usr/local/bin/striderd" --port 0 --log-level error --web-root "$root/usr/local/share/strider/web" >"$log" &
+"$root/usr/local/bin/striderd" --port 0 --log-level error >"$log" &
 trap 'kill $! 2>/dev/null || true; rm -f "$log"' EXIT
 for _ in $(seq 100); do grep -q listening "$log" && break; sleep 0.05; done
 http_port=$(sed -n 's/.*http=127.0.0.1:\([0-9]*\).*/\1/p' "$log")

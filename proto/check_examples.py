@@ -38,8 +38,8 @@ SPEC = PROTO / "PROTOCOL.md"
 SCHEMAS = PROTO / "schemas"
 OPS = [
     "server.info", "humanoid.list", "humanoid.describe", "humanoid.load", "humanoid.unload",
-    "pose.fk", "ik.solve", "gait.sample", "gait.report", "motion.sample", "export.bvh", "gait.stream", "stream.update",
-    "stream.stop",
+    "pose.fk", "ik.solve", "gait.sample", "gait.report", "motion.sample", "export.bvh", "export.gltf",
+    "gait.stream", "stream.update", "stream.stop",
 ]
 EVENTS = {"frame": "stream.frame.json", "closed": "stream.closed.json"}
 SHARED = ["common.json", "envelope.error.json", "motion-document.json", *EVENTS.values()]

@@ -1,6 +1,7 @@
 # strider::protocol — the request/reply operations of the server: JSON requests turned into motion
 # library calls and their results into JSON replies; no sockets.
 add_library(strider_protocol
+  src/clip_player.cpp
   src/fault.cpp
   src/fields.cpp
   src/humanoid_operations.cpp

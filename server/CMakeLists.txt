@@ -12,7 +12,9 @@ add_executable(striderd
   src/work_gate.cpp
 )
 include(GNUInstallDirs)
-target_compile_definitions(striderd PRIVATE STRIDER_INSTALLED_WEB_ROOT="${CMAKE_INSTALL_FULLDATADIR}/strider/web")
+# The installed viewer, relative to the installed striderd, so that it is found under any prefix.
+file(RELATIVE_PATH web_root_from_binary "/prefix/${CMAKE_INSTALL_BINDIR}" "/prefix/${CMAKE_INSTALL_DATADIR}/strider/web")
+target_compile_definitions(striderd PRIVATE STRIDER_WEB_ROOT_FROM_BINARY="${web_root_from_binary}")
 target_link_libraries(striderd PRIVATE strider::protocol Boost::headers Threads::Threads nlohmann_json::nlohmann_json
                                        strider::warnings)
 install(TARGETS striderd RUNTIME DESTINATION bin)

@@ -6,10 +6,12 @@ target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
 
 add_executable(motion_tests
   motion/bvh_test.cpp
+  motion/clip_test.cpp
   motion/curve_test.cpp
   motion/forward_kinematics_test.cpp
   motion/gait_analysis_test.cpp
   motion/gait_parameters_test.cpp
+  motion/hanim_x3d_test.cpp
   motion/humanoid_xml_test.cpp
   motion/jacobian_ik_test.cpp
   motion/joint_limits_test.cpp
@@ -30,7 +32,7 @@ add_executable(report_tests report/gait_report_test.cpp)
 target_link_libraries(report_tests PRIVATE strider_test_main strider::report strider::warnings)
 catch_discover_tests(report_tests)
 
-add_executable(document_tests documents/motion_document_test.cpp)
+add_executable(document_tests documents/gltf_test.cpp documents/motion_document_test.cpp)
 target_link_libraries(document_tests PRIVATE strider_test_main strider::documents nlohmann_json::nlohmann_json strider::warnings)
 target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 catch_discover_tests(document_tests)
@@ -39,7 +41,8 @@ find_package(Threads REQUIRED)
 add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp)
 target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents
   nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
-target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 catch_discover_tests(protocol_tests)
 
 # Replaces global operator new to count allocations, so it is a program of its own.
@@ -50,7 +53,8 @@ catch_discover_tests(no_allocation_tests)
 add_executable(cli_tests cli/strider_cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE strider_test_main nlohmann_json::nlohmann_json strider::warnings)
 target_compile_definitions(cli_tests PRIVATE
-  STRIDER_CLI="$<TARGET_FILE:strider>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  STRIDER_CLI="$<TARGET_FILE:strider>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(cli_tests strider)
 catch_discover_tests(cli_tests)
 
@@ -69,7 +73,8 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 add_executable(striderd_tests server/striderd_test.cpp)
 target_link_libraries(striderd_tests PRIVATE strider_test_main Boost::headers Threads::Threads
                                              nlohmann_json::nlohmann_json strider::warnings)
-target_compile_definitions(striderd_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(striderd_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>" STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(striderd_tests striderd)
 # Their traffic is logged and then held against the schemas.
 set(STRIDER_TRAFFIC_LOG "${CMAKE_CURRENT_BINARY_DIR}/striderd_traffic.jsonl")
@@ -97,6 +102,10 @@ catch_discover_tests(client_tests)
 # A user's project built against the installed package (find_package(strider), strider::client).
 add_test(NAME client_package_builds_a_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/consumer_test.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:striderd>)
+
+# The installed striderd finds the installed viewer, wherever the prefix.
+add_test(NAME installed_striderd_serves_the_installed_viewer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/installed_viewer_test.sh ${PROJECT_BINARY_DIR})
 
 # The C++ client examples against a striderd on a free port.
 add_test(NAME client_examples_run
@@ -131,3 +140,28 @@ add_test(NAME web_viewer_walks_in_chromium
 # Software WebGL takes a core or more for seconds: run alone, so the others' streams keep their ticks.
 set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/web/node_modules"
                                                              RUN_SERIAL TRUE)
+
+# strider's exports read back by other tools under Node: Khronos's glTF validator and three.js's
+# loaders (pinned by tests/interchange/package-lock.json). Each script of interchange_scripts is a
+# test, run as `node SCRIPT STRIDER MODELS_DIR`.
+set(interchange_dir ${CMAKE_CURRENT_BINARY_DIR}/interchange)
+set(interchange_stamp ${interchange_dir}/node_modules/.package-lock.json)
+add_custom_command(OUTPUT ${interchange_stamp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${interchange_dir}
+  COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${interchange_dir}
+  COMMAND ${NPM} ci --prefix ${interchange_dir} --no-audit --no-fund --loglevel=error
+  DEPENDS interchange/package.json interchange/package-lock.json
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/interchange
+  COMMENT "npm ci: three and gltf-validator for the interchange tests")
+add_custom_target(interchange_test_packages ALL DEPENDS ${interchange_stamp})
+set(interchange_scripts
+  gltf_validates.cjs  # strider walk/motion --gltf through the glTF validator
+  gltf_three.mjs      # a walk's .glb played by three.js against strider's own joint positions
+  bvh_three.mjs       # a walk's BVH played by three.js's BVHLoader against the same positions
+)
+foreach(script IN LISTS interchange_scripts)
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME interchange_${name}
+    COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/interchange/${script} $<TARGET_FILE:strider> ${PROJECT_SOURCE_DIR}/models)
+  set_tests_properties(interchange_${name} PROPERTIES ENVIRONMENT "NODE_PATH=${interchange_dir}/node_modules")
+endforeach()

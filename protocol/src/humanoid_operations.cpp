@@ -1,6 +1,8 @@
 // server.info and the humanoid.* operations: what the service knows, and loading and unloading humanoids.
 
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -11,7 +13,10 @@
 #include "fault.h"
 #include "motion_fields.h"
 #include "operations.h"
+#include "strider/motion/bvh.h"
+#include "strider/motion/clip.h"
 #include "strider/motion/foot.h"
+#include "strider/motion/humanoid_file.h"
 #include "strider/motion/humanoid_xml.h"
 
 namespace strider::protocol {
@@ -209,10 +214,11 @@ std::string model_file_text(const Field& field, const ServiceOptions& options) {
   return text;
 }
 
-// The humanoid of XML text; a defect in it is blamed on `field`, the request's "xml" or "file".
+// The humanoid of a file's text, of either kind humanoid_file.h reads; a defect in it is blamed on
+// `field`, the request's "xml" or "file".
 SharedSkeleton skeleton_of(std::string_view xml, std::string_view source, const Field& field,
                            const motion::FileFrame& frame) {
-  const auto raw = motion::read_humanoid_xml(xml, source, frame);
+  const auto raw = motion::read_humanoid_text(xml, source, frame);
   if (!raw) {
     if (raw.error().kind == motion::ModelErrorKind::too_large) fail(ErrorCode::limit_exceeded, raw.error().message);
     field.reject(raw.error().message);
@@ -220,6 +226,68 @@ SharedSkeleton skeleton_of(std::string_view xml, std::string_view source, const 
   auto skeleton = Skeleton::build(raw.value());
   if (!skeleton) field.reject(skeleton.error().message);
   return std::make_shared<const Skeleton>(std::move(skeleton).value());
+}
+
+struct LoadedHumanoid {
+  SharedSkeleton skeleton;
+  std::shared_ptr<const motion::Clip> clip;  // a BVH file's frames
+};
+
+// The humanoid and clip of BVH text, its frames from `first_frame` on; defects blamed on `field`.
+LoadedHumanoid bvh_humanoid_of(std::string_view text, std::string_view source, const Field& field,
+                               const motion::FileFrame& frame, const Object& fields) {
+  const auto animation = motion::read_bvh(text, source);
+  if (!animation) field.reject(animation.error().message);
+  auto humanoid = motion::humanoid_from_bvh(animation.value(), source, frame);
+  if (!humanoid) field.reject(humanoid.error().message);
+  motion::BvhClipFrames& frames = humanoid.value().frames;
+  if (const auto first = fields.optional("first_frame")) {
+    const double index = first->number();
+    if (!(index >= 0 && index < static_cast<double>(frames.rotations.size()) && index == std::floor(index))) {
+      first->reject(joined("expected a frame index from 0 to ", std::to_string(frames.rotations.size() - 1)));
+    }
+    const auto dropped = static_cast<std::ptrdiff_t>(index);
+    frames.rotations.erase(frames.rotations.begin(), frames.rotations.begin() + dropped);
+    frames.root_translations.erase(frames.root_translations.begin(), frames.root_translations.begin() + dropped);
+  }
+  auto skeleton = Skeleton::build(humanoid.value().humanoid);
+  if (!skeleton) field.reject(skeleton.error().message);
+  auto shared = std::make_shared<const Skeleton>(std::move(skeleton).value());
+  auto clip = motion::Clip::build(shared, frames);
+  if (!clip) field.reject(clip.error());
+  return {shared, std::make_shared<const motion::Clip>(std::move(clip).value())};
+}
+
+// The humanoid of a request's "xml", "bvh" or "file" (a model file of any kind, told by its content).
+LoadedHumanoid loaded_humanoid_of(const Object& fields, const ServiceOptions& options) {
+  const motion::FileFrame frame = file_frame_of(fields.optional("frame"));
+  const auto xml = fields.optional("xml");
+  const auto bvh = fields.optional("bvh");
+  const auto file = fields.optional("file");
+  if (static_cast<int>(xml.has_value()) + static_cast<int>(bvh.has_value()) + static_cast<int>(file.has_value()) > 1) {
+    (file ? *file : *bvh).reject("give one of \"xml\", \"bvh\" and \"file\"");
+  }
+  LoadedHumanoid loaded;
+  if (xml) {
+    check_xml_size(xml->string().size(), options.limits);
+    if (motion::is_bvh_text(xml->string())) xml->reject("BVH text goes in \"bvh\", which loads its frames as a clip too");
+    loaded.skeleton = skeleton_of(xml->string(), "xml", *xml, frame);
+  } else if (bvh) {
+    check_xml_size(bvh->string().size(), options.limits);
+    loaded = bvh_humanoid_of(bvh->string(), "bvh", *bvh, frame, fields);
+  } else if (file) {
+    const std::string text = model_file_text(*file, options);
+    if (motion::is_bvh_text(text)) return bvh_humanoid_of(text, file->string(), *file, frame, fields);
+    loaded.skeleton = skeleton_of(text, file->string(), *file, frame);
+  } else {
+    throw Fault{ErrorCode::bad_request, "missing field \"xml\" (or \"bvh\" or \"file\")", "$.xml"};
+  }
+  if (!loaded.clip) fields.forbid({"first_frame"}, "is only for a BVH file");
+  return loaded;
+}
+
+Json clip_json(const motion::Clip& clip) {
+  return {{"frames", clip.frame_count()}, {"frame_time", clip.frame_time()}, {"duration", clip.duration()}};
 }
 
 }  // namespace
@@ -252,28 +320,20 @@ Json humanoid_describe(const Field& request, Context& context) {
 }
 
 Json humanoid_load(const Field& request, Context& context) {
-  const Object fields = operation_fields(request, {"name", "xml", "file", "frame", "token"});
+  const Object fields = operation_fields(request, {"name", "xml", "bvh", "file", "frame", "first_frame", "token"});
   authorize(fields, context.options);
   const std::string name = new_name_of(fields.required("name"));
-  const motion::FileFrame frame = file_frame_of(fields.optional("frame"));
-  SharedSkeleton skeleton;
-  if (const auto xml = fields.optional("xml")) {
-    fields.forbid({"file"}, "cannot come with \"xml\": give one of them");
-    check_xml_size(xml->string().size(), context.options.limits);
-    skeleton = skeleton_of(xml->string(), "xml", *xml, frame);
-  } else if (const auto file = fields.optional("file")) {
-    skeleton = skeleton_of(model_file_text(*file, context.options), file->string(), *file, frame);
-  } else {
-    throw Fault{ErrorCode::bad_request, "missing field \"xml\" (or \"file\")", "$.xml"};
-  }
-  switch (context.humanoids.load(name, skeleton)) {
+  const LoadedHumanoid loaded = loaded_humanoid_of(fields, context.options);
+  switch (context.humanoids.load(name, loaded.skeleton, loaded.clip)) {
     case LoadOutcome::loaded: break;
     case LoadOutcome::name_taken: fields.required("name").reject("a humanoid of this name is loaded already");
     case LoadOutcome::full:
       fail(ErrorCode::limit_exceeded, joined("max_humanoids (", std::to_string(context.options.limits.max_humanoids),
                                              ") humanoids are loaded already"));
   }
-  return summary_of(name, *skeleton);
+  Json summary = summary_of(name, *loaded.skeleton);
+  if (loaded.clip) summary["clip"] = clip_json(*loaded.clip);
+  return summary;
 }
 
 Json humanoid_unload(const Field& request, Context& context) {

@@ -35,6 +35,7 @@ Json gait_sample(const Field& request, Context& context);
 Json gait_report(const Field& request, Context& context);
 Json motion_sample(const Field& request, Context& context);
 Json export_bvh(const Field& request, Context& context);
+Json export_gltf(const Field& request, Context& context);
 Json gait_stream(const Field& request, Context& context);
 Json stream_update(const Field& request, Context& context);
 Json stream_stop(const Field& request, Context& context);

@@ -1,7 +1,8 @@
-// gait.sample, motion.sample and export.bvh: a walk's or a motion document's poses at evenly spaced
-// times, as frames of JSON or as BVH text.
+// gait.sample, motion.sample, export.bvh and export.gltf: a walk's or a motion document's poses at
+// evenly spaced times, as frames of JSON, as BVH text or as a glTF asset.
 
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -9,12 +10,15 @@
 #include <utility>
 #include <vector>
 
+#include "clip_player.h"
 #include "fault.h"
 #include "motion_fields.h"
 #include "operations.h"
 #include "walk_fields.h"
+#include "strider/documents/gltf.h"
 #include "strider/documents/motion_document.h"
 #include "strider/motion/bvh.h"
+#include "strider/motion/clip.h"
 #include "strider/motion/keyframed_motion.h"
 #include "strider/motion/walk.h"
 
@@ -109,11 +113,38 @@ Json frames_json(const Skeleton& skeleton, std::span<const Pose> poses, const Ti
       Json positions = Json::array();
       for (const glm::dvec3& position : world.positions) positions.push_back(json_of(position));
       frame["positions"] = std::move(positions);
-      if (walk) frame["contacts"] = contacts_json(frame_contacts(*walk, world, contacts[i]));
+      if (walk) frame["contacts"] = contacts_json(frame_contacts({walk->foot(0), walk->foot(1)}, world, contacts[i]));
     }
     frames.push_back(std::move(frame));
   }
   return frames;
+}
+
+// The poses an export writes, a motion document's or a walk's, their frame rate, and which they are.
+struct ExportFrames {
+  std::vector<Pose> poses;
+  double fps = 0.0;
+  const char* source = "walk";  // "walk" or "motion"
+};
+
+ExportFrames export_frames_of(const Object& fields, const SharedSkeleton& skeleton, const Limits& limits) {
+  if (const auto document = fields.optional("motion")) {
+    fields.forbid({"gait", "from", "to", "from_standing", "stop_after", "path", "changes"}, "is for walks, not with \"motion\"");
+    const KeyframedMotion motion = motion_of(*document, skeleton, limits);
+    const Times times = times_of(fields, 0.0, motion.duration(), limits);
+    return {poses_of(motion, times), times.fps, "motion"};
+  }
+  const Times times = walk_times_of(fields, limits);
+  return {poses_of(walk_of(skeleton, walk_spec_of(fields, *skeleton, limits), "$.gait"), times), times.fps, "walk"};
+}
+
+documents::GltfContainer container_of(const Object& fields) {
+  const auto field = fields.optional("container");
+  if (!field) return documents::GltfContainer::glb;
+  const std::string& name = field->string();
+  if (name == "glb") return documents::GltfContainer::glb;
+  if (name == "gltf") return documents::GltfContainer::gltf;
+  field->reject(joined("expected \"glb\" or \"gltf\", got ", Json(name).dump()));
 }
 
 }  // namespace
@@ -136,9 +167,32 @@ Json gait_sample(const Field& request, Context& context) {
           {"frames", frames_json(*skeleton, poses, times, with_positions, &walk, contacts)}};
 }
 
+// motion.sample of a clip: from "from" (default 0) to "to" (default the clip's end), looped or not.
+Json clip_sample(const Object& fields, const SharedSkeleton& skeleton, Context& context) {
+  fields.forbid({"motion"}, "cannot come with \"clip\": give one of them");
+  const Field clip_field = fields.required("clip");
+  ClipPlayer player(clip_of(clip_field, context.humanoids), skeleton, clip_field);
+  const Limits& limits = context.options.limits;
+  const bool loop = fields.boolean_or("loop", false);
+  const auto from_field = fields.optional("from");
+  const double from = from_field ? time_of(*from_field, limits) : 0.0;
+  const auto to_field = fields.optional("to");
+  const double to = to_field ? time_of(*to_field, limits) : player.clip().duration();
+  if (!(to >= from)) fields.required("to").reject("expected a time no earlier than \"from\"");
+  const Times times = times_of(fields, from, to - from, limits);
+  std::vector<Pose> poses;
+  poses.reserve(times.count);
+  for (std::size_t frame = 0; frame < times.count; ++frame) player.sample(times.at(frame), loop, poses.emplace_back(*skeleton));
+  return {{"duration", player.clip().duration()},
+          {"joints", joints_json(*skeleton)},
+          {"frames", frames_json(*skeleton, poses, times, fields.boolean_or("positions", false))}};
+}
+
 Json motion_sample(const Field& request, Context& context) {
-  const Object fields = operation_fields(request, {"humanoid", "motion", "fps", "positions"});
+  const Object fields = operation_fields(request, {"humanoid", "motion", "clip", "from", "to", "loop", "fps", "positions"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  if (fields.optional("clip")) return clip_sample(fields, skeleton, context);
+  fields.forbid({"from", "to", "loop"}, "is only for a clip");
   const bool with_positions = fields.boolean_or("positions", false);
   const KeyframedMotion motion = motion_of(fields.required("motion"), skeleton, context.options.limits);
   const Times times = times_of(fields, 0.0, motion.duration(), context.options.limits);
@@ -152,25 +206,31 @@ Json export_bvh(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"humanoid", "motion", "fps", "gait", "from", "to", "from_standing",
                                                    "stop_after", "path", "changes"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
-  const Limits& limits = context.options.limits;
-  std::vector<Pose> poses;
-  double fps = 0.0;
-  if (const auto document = fields.optional("motion")) {
-    fields.forbid({"gait", "from", "to", "from_standing", "stop_after", "path", "changes"}, "is for walks, not with \"motion\"");
-    const KeyframedMotion motion = motion_of(*document, skeleton, limits);
-    const Times times = times_of(fields, 0.0, motion.duration(), limits);
-    poses = poses_of(motion, times);
-    fps = times.fps;
-  } else {
-    const Times times = walk_times_of(fields, limits);
-    poses = poses_of(walk_of(skeleton, walk_spec_of(fields, *skeleton, limits), "$.gait"), times);
-    fps = times.fps;
-  }
+  const ExportFrames frames = export_frames_of(fields, skeleton, context.options.limits);
   try {
-    return {{"bvh", motion::write_bvh(*skeleton, poses, 1.0 / fps)}, {"frames", poses.size()}};
+    return {{"bvh", motion::write_bvh(*skeleton, frames.poses, 1.0 / frames.fps)}, {"frames", frames.poses.size()}};
   } catch (const std::invalid_argument& error) {
     fields.required("humanoid").reject(error.what());  // a joint name BVH cannot hold
   }
+}
+
+Json export_gltf(const Field& request, Context& context) {
+  const Object fields = operation_fields(request, {"humanoid", "motion", "fps", "gait", "from", "to", "from_standing",
+                                                   "stop_after", "path", "changes", "container"});
+  const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
+  const documents::GltfContainer container = container_of(fields);
+  const ExportFrames frames = export_frames_of(fields, skeleton, context.options.limits);
+  std::string asset;
+  try {
+    asset = documents::write_gltf(*skeleton, frames.poses, 1.0 / frames.fps,
+                                  {.container = container, .animation_name = frames.source});
+  } catch (const std::invalid_argument& error) {
+    fields.required("humanoid").reject(error.what());  // a joint name that is not UTF-8
+  }
+  if (container == documents::GltfContainer::gltf) {
+    return {{"container", "gltf"}, {"frames", frames.poses.size()}, {"gltf", std::move(asset)}};
+  }
+  return {{"container", "glb"}, {"encoding", "base64"}, {"frames", frames.poses.size()}, {"gltf", documents::base64_of(asset)}};
 }
 
 }  // namespace strider::protocol

@@ -16,7 +16,7 @@ constexpr std::pair<std::string_view, Operation> operations[] = {
     {"humanoid.load", humanoid_load}, {"humanoid.unload", humanoid_unload}, {"pose.fk", pose_fk},
     {"ik.solve", ik_solve},           {"gait.sample", gait_sample},       {"motion.sample", motion_sample},
     {"export.bvh", export_bvh},       {"gait.stream", gait_stream},       {"stream.update", stream_update},
-    {"stream.stop", stream_stop},     {"gait.report", gait_report},
+    {"stream.stop", stream_stop},     {"gait.report", gait_report},       {"export.gltf", export_gltf},
 };
 
 // For when not even an error reply can be made, memory being out.

@@ -148,7 +148,7 @@ void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string&
   const double time = time_of(frame);
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     if (sample_source_[c] != c) continue;
-    characters_[c].walk.sample(time, characters_[c].sampled, characters_[c].contacts);
+    characters_[c].sample(time);
     encode_rotations(characters_[c]);
   }
   for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
@@ -159,7 +159,7 @@ void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string&
   }
 }
 
-// A character's pose from its walk's sample: only the root moves, unless positions need it all.
+// A character's pose from its walk's or clip's sample: only the root moves, unless positions need it all.
 void WalkStream::place(Character& character, const Character& source) {
   const motion::Pose& sampled = source.sampled;
   character.pose.root_translation = sampled.root_translation;
@@ -168,8 +168,8 @@ void WalkStream::place(Character& character, const Character& source) {
   } else {
     character.pose.local_rotations[0] = sampled.local_rotations[0];
   }
-  motion::place_on_ground(character.walk.skeleton(), character.placement, character.pose);
-  if (positions_) motion::forward_kinematics(character.walk.skeleton(), character.pose, character.world);
+  motion::place_on_ground(*character.skeleton, character.placement, character.pose);
+  if (positions_) motion::forward_kinematics(*character.skeleton, character.pose, character.world);
 }
 
 // The rotations after the root's, as a frame carries them, into the walk's first character.
@@ -219,7 +219,7 @@ void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& 
       }
       out.push_back(']');
       const FrameContacts contacts =
-          frame_contacts(character.walk, character.world, characters_[sample_source_[c]].contacts);
+          frame_contacts(character.feet, character.world, characters_[sample_source_[c]].contacts);
       out.append(R"(,"contacts":{)");
       for (std::size_t i = 0; i < contact_point_names.size(); ++i) {
         out.push_back('"');
@@ -265,7 +265,7 @@ void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string
     if (positions_) {
       for (const glm::dvec3& position : character.world.positions) at = put_vector(at, position);
       const FrameContacts contacts =
-          frame_contacts(character.walk, character.world, characters_[sample_source_[c]].contacts);
+          frame_contacts(character.feet, character.world, characters_[sample_source_[c]].contacts);
       std::uint8_t down = 0;
       for (std::size_t i = 0; i < contacts.points.size(); ++i) {
         at = put_vector(at, contacts.points[i]);

@@ -67,6 +67,19 @@ std::string walk_key_of(const Field& character) {
   return walk.dump();
 }
 
+// A character playing the clip `clip` names, looped, on its own humanoid or retargeted.
+WalkStream::Character clip_character(const Object& fields, const Field& clip, const motion::SharedSkeleton& skeleton,
+                                     std::string key, const motion::GroundPlacement& placement, Context& context) {
+  ClipPlayer player(clip_of(clip, context.humanoids), skeleton, clip);
+  std::array<motion::FootPoints, 2> feet{};
+  for (motion::FootSide side : {motion::FootSide::left, motion::FootSide::right}) {
+    auto foot = motion::foot_points(*skeleton, side);
+    if (!foot) fields.required("humanoid").reject(joined("a stream's character needs feet: ", foot.error()));
+    feet[static_cast<std::size_t>(side)] = foot.value();
+  }
+  return {fields.required("humanoid").string(), placement, std::move(key), clip.string(), std::move(player), skeleton, feet};
+}
+
 std::vector<WalkStream::Character> characters_of(const Field& field, Context& context) {
   const Limits& limits = context.options.limits;
   const std::vector<Field> elements = field.elements();
@@ -79,13 +92,21 @@ std::vector<WalkStream::Character> characters_of(const Field& field, Context& co
   characters.reserve(elements.size());
   std::unordered_map<std::string, std::size_t> built;  // walk key -> the first character of that walk
   for (const Field& element : elements) {
-    const Object fields = element.object({"humanoid", "gait", "from_standing", "stop_after", "path", "changes", "start", "heading"});
+    const Object fields =
+        element.object({"humanoid", "gait", "from_standing", "stop_after", "path", "changes", "clip", "start", "heading"});
     const motion::SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
     const motion::GroundPlacement placement = placement_of(fields);
     std::string key = walk_key_of(element);
     if (const auto same = built.find(key); same != built.end()) {
-      const WalkStream::Character& first = characters[same->second];
-      characters.emplace_back(first.humanoid, placement, std::move(key), first.spec, first.walk);
+      WalkStream::Character copy = characters[same->second];
+      copy.placement = placement;
+      characters.push_back(std::move(copy));
+      continue;
+    }
+    built.emplace(key, characters.size());
+    if (const auto clip = fields.optional("clip")) {
+      fields.forbid({"gait", "from_standing", "stop_after", "path", "changes"}, "is for a walk, not a clip");
+      characters.push_back(clip_character(fields, *clip, skeleton, std::move(key), placement, context));
       continue;
     }
     WalkSpec spec = walk_spec_of(fields, *skeleton, limits);
@@ -94,7 +115,6 @@ std::vector<WalkStream::Character> characters_of(const Field& field, Context& co
                                              std::to_string(limits.max_gait_changes), ")"));
     }
     motion::Walk walk = walk_of(skeleton, spec, element.path());
-    built.emplace(key, characters.size());
     characters.emplace_back(fields.required("humanoid").string(), placement, std::move(key), std::move(spec), std::move(walk));
   }
   return characters;
@@ -104,10 +124,16 @@ Json characters_json(const std::vector<WalkStream::Character>& characters) {
   Json list = Json::array();
   Json humanoids = Json::object();
   for (const WalkStream::Character& character : characters) {
-    list.push_back({{"humanoid", character.humanoid}, {"gait", gait_json(character.spec.gait)}});
+    if (character.walk) {
+      list.push_back({{"humanoid", character.humanoid}, {"gait", gait_json(character.spec.gait)}});
+    } else {
+      const motion::Clip& clip = character.clip->clip();
+      list.push_back({{"humanoid", character.humanoid},
+                      {"clip", {{"humanoid", character.clip_humanoid}, {"duration", clip.duration()}}}});
+    }
     if (!humanoids.contains(character.humanoid)) {
       Json joints = Json::array();
-      for (const std::string& name : character.walk.skeleton().joint_names()) joints.push_back(name);
+      for (const std::string& name : character.skeleton->joint_names()) joints.push_back(name);
       humanoids[character.humanoid] = {{"joints", std::move(joints)}};
     }
   }
@@ -178,10 +204,16 @@ Json stream_update(const Field& request, Context& context) {
   };
   std::vector<Rebuilt> rebuilt;
   std::unordered_map<std::string, std::size_t> built;  // the walk key before -> its rebuilt walk
-  std::vector<std::size_t> walk_of_character;
+  std::vector<std::size_t> walk_of_character;  // index in rebuilt, or no_walk for a clip
+  constexpr std::size_t no_walk = static_cast<std::size_t>(-1);
   Json changes = Json::array();
   for (std::size_t c = first; c < end; ++c) {
     const WalkStream::Character& character = characters[c];
+    if (!character.walk) {  // a clip has no gait: it keeps playing
+      if (const auto given = fields.optional("character")) given->reject("the character plays a clip: it has no gait to change");
+      walk_of_character.push_back(no_walk);
+      continue;
+    }
     if (character.spec.changes.size() >= limits.max_gait_changes) {
       fail(ErrorCode::limit_exceeded, joined("character ", std::to_string(c), " has had max_gait_changes (",
                                              std::to_string(limits.max_gait_changes), ") changes"));
@@ -189,9 +221,9 @@ Json stream_update(const Field& request, Context& context) {
     auto same = built.find(character.walk_key);
     if (same == built.end()) {
       WalkSpec spec = character.spec;
-      spec.changes.push_back({std::max(now, character.walk.changes_from()),
-                              gait_of(gait_field, character.walk.skeleton().body_height())});
-      motion::Walk walk = walk_of(character.walk.shared_skeleton(), spec, "$.gait");
+      spec.changes.push_back({std::max(now, character.walk->changes_from()),
+                              gait_of(gait_field, character.skeleton->body_height())});
+      motion::Walk walk = walk_of(character.skeleton, spec, "$.gait");
       const double time = spec.changes.back().time;
       std::string key = joined(character.walk_key, "\nchange at ", Json(time).dump(), ": ", gait_field.value().dump());
       same = built.emplace(character.walk_key, rebuilt.size()).first;
@@ -200,7 +232,9 @@ Json stream_update(const Field& request, Context& context) {
     walk_of_character.push_back(same->second);
     changes.push_back({{"character", c}, {"time", rebuilt[same->second].spec.changes.back().time}, {"gait", gait_field.value()}});
   }
+  if (rebuilt.empty()) gait_field.reject("no character of the stream walks: clips have no gait to change");
   for (std::size_t c = first; c < end; ++c) {
+    if (walk_of_character[c - first] == no_walk) continue;
     const Rebuilt& next = rebuilt[walk_of_character[c - first]];
     characters[c].walk_key = next.key;
     characters[c].spec = next.spec;

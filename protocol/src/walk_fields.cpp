@@ -124,11 +124,11 @@ Json gait_json(const motion::ResolvedGait& gait) {
           {"arm_swing", gait.arm_swing}};
 }
 
-FrameContacts frame_contacts(const motion::Walk& walk, const motion::WorldPose& world,
+FrameContacts frame_contacts(const std::array<motion::FootPoints, 2>& feet, const motion::WorldPose& world,
                              const motion::FootContacts& contacts) {
   FrameContacts frame;
   for (int side = 0; side < 2; ++side) {
-    const motion::ContactPoints points = motion::contact_points(walk.foot(side), world);
+    const motion::ContactPoints points = motion::contact_points(feet[static_cast<std::size_t>(side)], world);
     frame.points[2 * side] = points.heel;
     frame.points[2 * side + 1] = points.ball;
     frame.down[2 * side] = contacts[side].heel;

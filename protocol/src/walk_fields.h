@@ -1,6 +1,6 @@
 #pragma once
 // Reading a walk from a request: its gait, how it begins and ends, its ground path and its gait
-// changes; shared by gait.sample, export.bvh and the streams.
+// changes; shared by gait.sample, export.bvh, export.gltf and the streams.
 
 #include <array>
 #include <optional>
@@ -45,13 +45,13 @@ Json gait_json(const motion::ResolvedGait& gait);
 // heel, right ball (PROTOCOL.md, "Contacts").
 inline constexpr std::array<std::string_view, 4> contact_point_names = {"l_heel", "l_ball", "r_heel", "r_ball"};
 
-// The world positions of the contact points of `walk`'s feet in a pose whose forward kinematics
-// `world` holds, in contact_point_names' order, and whether each is on the ground.
+// The world positions of the contact points of `feet` (left, right) in a pose whose forward
+// kinematics `world` holds, in contact_point_names' order, and whether each is on the ground.
 struct FrameContacts {
   std::array<glm::dvec3, 4> points{};
   std::array<bool, 4> down{};
 };
-FrameContacts frame_contacts(const motion::Walk& walk, const motion::WorldPose& world,
+FrameContacts frame_contacts(const std::array<motion::FootPoints, 2>& feet, const motion::WorldPose& world,
                              const motion::FootContacts& contacts);
 
 // {"l_heel": [x, y, z], ..., "down": ["l_ball", ...]}

@@ -91,12 +91,13 @@ std::string line_chart(std::string_view id, std::string_view title, std::string_
     svg += "<text class=\"tick\" x=\"" + number(x, 1) + "\" y=\"" + number(chart_height - 12.0, 1) +
            "\" text-anchor=\"middle\">" + std::to_string(percent) + "%</text>";
   }
+  double mark_y = top_margin + 10.0;  // each mark's label below the one before
   for (const auto& [phase, label] : marks) {
     const double x = x_of(phase);
     svg += "<line class=\"mark\" x1=\"" + number(x, 1) + "\" x2=\"" + number(x, 1) + "\" y1=\"" + number(top_margin, 1) +
            "\" y2=\"" + number(top_margin + plot_height, 1) + "\"/>";
-    svg += "<text class=\"tick\" x=\"" + number(x + 3.0, 1) + "\" y=\"" + number(top_margin + 10.0, 1) + "\">" +
-           escaped(label) + "</text>";
+    svg += "<text class=\"tick\" x=\"" + number(x + 3.0, 1) + "\" y=\"" + number(mark_y, 1) + "\">" + escaped(label) + "</text>";
+    mark_y += 12.0;
   }
   double legend_y = top_margin + 8.0;
   for (const Series& s : series) {
@@ -118,8 +119,10 @@ std::string line_chart(std::string_view id, std::string_view title, std::string_
   return svg + "</svg>";
 }
 
-// Each foot's contact with the ground over the left foot's cycle, as bars of the rockers.
-std::string contact_diagram(const motion::GaitAnalysis& analysis) {
+// Each foot's contact with the ground over the left foot's cycle, as bars of the rockers, in the SVG
+// element `id` under `heading`; `label` names the diagram.
+std::string contact_diagram(std::string_view id, std::string_view label, std::string_view heading,
+                            const motion::GaitAnalysis& analysis) {
   const double width = chart_width;
   const double height = 110.0;
   const double plot_width = width - left_margin - right_margin;
@@ -133,9 +136,9 @@ std::string contact_diagram(const motion::GaitAnalysis& analysis) {
     }
     return "none";
   };
-  std::string svg = "<svg id=\"contacts\" class=\"chart\" viewBox=\"0 0 " + number(width, 0) + " " + number(height, 0) +
-                    "\" role=\"img\" aria-label=\"Foot contact diagram\"><title>Foot contact diagram</title>";
-  svg += "<text class=\"title\" x=\"" + number(left_margin, 1) + "\" y=\"15\">Foot contacts over the cycle (from the left heel strike)</text>";
+  std::string svg = "<svg id=\"" + std::string(id) + "\" class=\"chart\" viewBox=\"0 0 " + number(width, 0) + " " +
+                    number(height, 0) + "\" role=\"img\" aria-label=\"" + escaped(label) + "\"><title>" + escaped(label) + "</title>";
+  svg += "<text class=\"title\" x=\"" + number(left_margin, 1) + "\" y=\"15\">" + escaped(heading) + "</text>";
   const char* names[2] = {"left", "right"};
   for (int side = 0; side < 2; ++side) {
     const double y = 28.0 + 26.0 * side;
@@ -177,41 +180,68 @@ std::string contact_diagram(const motion::GaitAnalysis& analysis) {
 
 std::string percent(double fraction, int decimals = 1) { return number(100.0 * fraction, decimals) + "%"; }
 
-struct Row {
-  std::string name;
-  std::string ours;
-  std::string normal;
-};
+// One analysis's figures, a row of the table each, lengths in the units of a body `height` tall.
+std::vector<std::string> measured(const motion::GaitAnalysis& a, double height) {
+  const auto agreement = [](const motion::Agreement& g) { return "r " + number(g.r, 3) + ", RMS " + number(g.rms, 1) + "°"; };
+  const auto both = [](double left, double right) { return percent(left) + ", " + percent(right); };
+  return {number(a.cadence, 1) + " steps/min",
+          number(a.step_length, 3) + " units (" + percent(a.step_length / height) + " of height)",
+          number(a.velocity, 3) + " units/s",
+          percent(a.double_support),
+          both(a.events[0].foot_flat, a.events[1].foot_flat),
+          both(a.events[0].heel_off, a.events[1].heel_off),
+          both(a.events[0].toe_off, a.events[1].toe_off),
+          number(a.foot_pitch_at_contact, 1) + "° toes up",
+          percent(a.pelvis_vertical, 2) + " of height",
+          percent(a.pelvis_lateral, 2) + " of height",
+          percent(a.step_width, 2) + " of height",
+          number(a.knee_at_contact, 1) + "°",
+          number(a.knee_loading_peak, 1) + "°",
+          "at most " + number(a.knee_late_stance, 1) + "°",
+          number(a.knee_swing_peak, 1) + "° at " + percent(a.knee_swing_peak_phase, 0),
+          number(a.peak_joint_speed, 0) + "°/s (" + a.fastest_joint + ")",
+          agreement(a.hip),
+          agreement(a.knee),
+          agreement(a.ankle)};
+}
+
+// Each row's figure, and the normal gait's value beside what the walk asked for.
+std::vector<std::pair<std::string, std::string>> references(const GaitReport& report) {
+  const motion::ResolvedGait& g = report.gait;
+  return {{"cadence", "asked " + number(g.step_frequency, 1)},
+          {"step length", "asked " + number(g.step_length, 3)},
+          {"velocity", "asked " + number(g.velocity, 3)},
+          {"double support", "asked " + percent(g.double_support_fraction)},
+          {"foot flat (left, right)", "8–12%"},
+          {"heel-off (left, right)", "30–35%"},
+          {"toe-off (left, right)", "60–62%"},
+          {"foot pitch at contact", "15–25°"},
+          {"pelvis vertical travel", "2–3%"},
+          {"pelvis lateral travel", "2–3%"},
+          {"step width", "4–6%"},
+          {"knee at contact", "4°"},
+          {"knee loading-response peak",
+           "asked " + number(g.stance_knee_flexion * 180.0 / 3.14159265358979323846, 1) + "°; normal 17°"},
+          {"knee in late stance (35–50%)", "5–10°"},
+          {"knee swing peak", "58° at 72%"},
+          {"peak joint speed", "knee ≈ 450°/s"},
+          {"hip flexion against normal", "—"},
+          {"knee flexion against normal", "—"},
+          {"ankle dorsiflexion against normal", "—"}};
+}
 
 std::string figures_table(const GaitReport& report) {
-  const motion::GaitAnalysis& a = report.analysis;
-  const auto agreement = [](const motion::Agreement& g) { return "r " + number(g.r, 3) + ", RMS " + number(g.rms, 1) + "°"; };
-  const std::vector<Row> rows = {
-      {"cadence", number(a.cadence, 1) + " steps/min", "asked " + number(report.gait.step_frequency, 1)},
-      {"step length", number(a.step_length, 3) + " units (" + percent(a.step_length / report.body_height) + " of height)",
-       "asked " + number(report.gait.step_length, 3)},
-      {"velocity", number(a.velocity, 3) + " units/s", "asked " + number(report.gait.velocity, 3)},
-      {"double support", percent(a.double_support), "asked " + percent(report.gait.double_support_fraction)},
-      {"foot flat (left, right)", percent(a.events[0].foot_flat) + ", " + percent(a.events[1].foot_flat), "8–12%"},
-      {"heel-off (left, right)", percent(a.events[0].heel_off) + ", " + percent(a.events[1].heel_off), "30–35%"},
-      {"toe-off (left, right)", percent(a.events[0].toe_off) + ", " + percent(a.events[1].toe_off), "60–62%"},
-      {"foot pitch at contact", number(a.foot_pitch_at_contact, 1) + "° toes up", "15–25°"},
-      {"pelvis vertical travel", percent(a.pelvis_vertical, 2) + " of height", "2–3%"},
-      {"pelvis lateral travel", percent(a.pelvis_lateral, 2) + " of height", "2–3%"},
-      {"step width", percent(a.step_width, 2) + " of height", "4–6%"},
-      {"knee at contact", number(a.knee_at_contact, 1) + "°", "4°"},
-      {"knee loading-response peak", number(a.knee_loading_peak, 1) + "°",
-       "asked " + number(report.gait.stance_knee_flexion * 180.0 / 3.14159265358979323846, 1) + "°; normal 17°"},
-      {"knee in late stance (35–50%)", "at most " + number(a.knee_late_stance, 1) + "°", "5–10°"},
-      {"knee swing peak", number(a.knee_swing_peak, 1) + "° at " + percent(a.knee_swing_peak_phase, 0), "58° at 72%"},
-      {"peak joint speed", number(a.peak_joint_speed, 0) + "°/s (" + a.fastest_joint + ")", "knee ≈ 450°/s"},
-      {"hip flexion against normal", agreement(a.hip), "—"},
-      {"knee flexion against normal", agreement(a.knee), "—"},
-      {"ankle dorsiflexion against normal", agreement(a.ankle), "—"},
-  };
-  std::string table = "<table id=\"figures\"><thead><tr><th>figure</th><th>this walk</th><th>normal gait</th></tr></thead><tbody>";
-  for (const Row& row : rows) {
-    table += "<tr><td>" + escaped(row.name) + "</td><td>" + escaped(row.ours) + "</td><td>" + escaped(row.normal) + "</td></tr>";
+  const auto rows = references(report);
+  const std::vector<std::string> walk = measured(report.analysis, report.body_height);
+  const std::vector<std::string> recorded =
+      report.recorded ? measured(report.recorded->analysis, report.recorded->body_height) : std::vector<std::string>{};
+  std::string table = "<table id=\"figures\"><thead><tr><th>figure</th><th>this walk</th>";
+  if (report.recorded) table += "<th>" + escaped(report.recorded->name) + " (recorded)</th>";
+  table += "<th>normal gait</th></tr></thead><tbody>";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    table += "<tr><td>" + escaped(rows[i].first) + "</td><td>" + escaped(walk[i]) + "</td>";
+    if (report.recorded) table += "<td>" + escaped(recorded[i]) + "</td>";
+    table += "<td>" + escaped(rows[i].second) + "</td></tr>";
   }
   return table + "</tbody></table>";
 }
@@ -233,49 +263,90 @@ th, td { text-align: left; padding: 0.3rem 0.6rem; border-bottom: 1px solid #e3e
 th { background: #f5f7f9; }
 )";
 
+// The series of one joint's chart: the walk's legs, the recording's, and the normal curve.
+std::vector<Series> joint_series(const GaitReport& report, CycleCurve motion::LegCurves::*joint, const std::vector<double>& normal) {
+  const motion::LegCurves* legs = report.analysis.legs;
+  std::vector<Series> series = {Series{"left", "#1f6fd1", false, values_of(legs[0].*joint)},
+                                Series{"right", "#e07b00", false, values_of(legs[1].*joint)}};
+  if (report.recorded) {
+    const motion::LegCurves* recorded = report.recorded->analysis.legs;
+    series.push_back(Series{"recorded left", "#0e9f8e", false, values_of(recorded[0].*joint)});
+    series.push_back(Series{"recorded right", "#c2185b", false, values_of(recorded[1].*joint)});
+  }
+  series.push_back(Series{"normal gait (OpenSim)", "#8a8f98", true, normal});
+  return series;
+}
+
+// The pelvis's excursions, % of body height: the walk's, and the recording's.
+std::vector<Series> pelvis_series(const GaitReport& report) {
+  const auto percents = [](const CycleCurve& curve) {
+    std::vector<double> values;
+    for (double v : curve) values.push_back(100.0 * v);
+    return values;
+  };
+  const motion::GaitAnalysis& a = report.analysis;
+  std::vector<Series> series = {Series{"vertical, above its lowest", "#2e8b57", false, percents(a.pelvis_height)},
+                                Series{"lateral, to the left", "#8e44ad", false, percents(a.pelvis_side)}};
+  if (report.recorded) {
+    const motion::GaitAnalysis& r = report.recorded->analysis;
+    series.push_back(Series{"recorded vertical", "#7cb342", true, percents(r.pelvis_height)});
+    series.push_back(Series{"recorded lateral", "#ba68c8", true, percents(r.pelvis_side)});
+  }
+  return series;
+}
+
+std::string summary(const GaitReport& report) {
+  std::string text = "<p class=\"summary\">" + number(report.gait.step_frequency, 1) + " steps/min, step length " +
+                     number(report.gait.step_length, 3) + " units, " + number(report.gait.velocity, 3) + " units/s; body height " +
+                     number(report.body_height, 3) +
+                     " units. Measured from the walk's joint positions and the contacts its frames report, over one "
+                     "cycle from the left heel strike; angles from the rest pose, the curves of both legs against "
+                     "OpenSim's normal gait (normal.mot).</p>\n";
+  if (!report.recorded) return text;
+  const RecordedGait& r = *report.recorded;
+  return text + "<p class=\"summary\">Beside it, recorded: " + escaped(r.name) + ", " + number(r.analysis.cadence, 1) +
+         " steps/min, step length " + number(r.analysis.step_length, 3) + " units, " + number(r.analysis.velocity, 3) +
+         " units/s; body height " + number(r.body_height, 3) +
+         " units. Measured the same way, its contacts derived from the feet's heights and speeds: a heel or ball is down "
+         "while it moves slower than " + percent(motion::contact_speed, 0) + " of the walking speed within " +
+         percent(motion::contact_height, 0) + " of the body height of the ground.</p>\n";
+}
+
+std::string contact_section(const GaitReport& report) {
+  std::string section = "<section><h2>Foot contacts</h2>" +
+                        contact_diagram("contacts", "Foot contact diagram", "Foot contacts over the cycle (from the left heel strike)",
+                                        report.analysis);
+  if (report.recorded) {
+    const std::string& name = report.recorded->name;
+    section += contact_diagram("contacts-recorded", "Foot contact diagram: " + name,
+                               name + " (recorded): foot contacts over its cycle",
+                               report.recorded->analysis);
+  }
+  return section + "</section>\n";
+}
+
 }  // namespace
 
 std::string gait_report_html(const GaitReport& report, const motion::NormativeGait& normal) {
-  const motion::GaitAnalysis& a = report.analysis;
-  const auto normal_series = [&normal](const std::vector<double>& values) {
-    return Series{"normal gait (OpenSim)", "#8a8f98", true, values};
-  };
-  const std::vector<std::pair<double, std::string>> marks = {{a.events[0].toe_off, "toe-off"}};
-  const std::array<Series, 3> hip = {Series{"left", "#1f6fd1", false, values_of(a.legs[0].hip)},
-                                     Series{"right", "#e07b00", false, values_of(a.legs[1].hip)},
-                                     normal_series(normal.hip_flexion)};
-  const std::array<Series, 3> knee = {Series{"left", "#1f6fd1", false, values_of(a.legs[0].knee)},
-                                      Series{"right", "#e07b00", false, values_of(a.legs[1].knee)},
-                                      normal_series(normal.knee_flexion)};
-  const std::array<Series, 3> ankle = {Series{"left", "#1f6fd1", false, values_of(a.legs[0].ankle)},
-                                       Series{"right", "#e07b00", false, values_of(a.legs[1].ankle)},
-                                       normal_series(normal.ankle_dorsiflexion)};
-  std::vector<double> height;
-  std::vector<double> side;
-  for (int k = 0; k < cycle_samples; ++k) {
-    height.push_back(100.0 * a.pelvis_height[k]);
-    side.push_back(100.0 * a.pelvis_side[k]);
-  }
-  const std::array<Series, 2> pelvis = {Series{"vertical, above its lowest", "#2e8b57", false, height},
-                                        Series{"lateral, to the left", "#8e44ad", false, side}};
+  std::vector<std::pair<double, std::string>> marks = {{report.analysis.events[0].toe_off, "toe-off"}};
+  if (report.recorded) marks.emplace_back(report.recorded->analysis.events[0].toe_off, "toe-off (recorded)");
+  const std::vector<Series> hip = joint_series(report, &motion::LegCurves::hip, normal.hip_flexion);
+  const std::vector<Series> knee = joint_series(report, &motion::LegCurves::knee, normal.knee_flexion);
+  const std::vector<Series> ankle = joint_series(report, &motion::LegCurves::ankle, normal.ankle_dorsiflexion);
 
   std::string page = "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Gait report: " +
                      escaped(report.humanoid) + "</title><style>" + std::string(style) + "</style></head><body>\n";
   page += "<h1>Gait report: " + escaped(report.humanoid) + "</h1>\n";
-  page += "<p class=\"summary\">" + number(report.gait.step_frequency, 1) + " steps/min, step length " +
-          number(report.gait.step_length, 3) + " units, " + number(report.gait.velocity, 3) + " units/s; body height " +
-          number(report.body_height, 3) +
-          " units. Measured from the walk's joint positions and the contacts its frames report, over one "
-          "cycle from the left heel strike; angles from the rest pose, the curves of both legs against "
-          "OpenSim's normal gait (normal.mot).</p>\n";
+  page += summary(report);
   page += "<section><h2>Figures</h2>" + figures_table(report) + "</section>\n";
   page += "<section><h2>Sagittal joint angles</h2><div class=\"charts\">" +
           line_chart("hip", "Hip flexion", "degrees", 10.0, hip, marks) +
           line_chart("knee", "Knee flexion", "degrees", 10.0, knee, marks) +
           line_chart("ankle", "Ankle dorsiflexion", "degrees", 10.0, ankle, marks) + "</div></section>\n";
-  page += "<section><h2>Foot contacts</h2>" + contact_diagram(a) + "</section>\n";
+  page += contact_section(report);
   page += "<section><h2>Pelvis</h2>" +
-          line_chart("pelvis", "Pelvis (HumanoidRoot) excursions", "% of body height", 0.5, pelvis, marks) + "</section>\n";
+          line_chart("pelvis", "Pelvis (HumanoidRoot) excursions", "% of body height", 0.5, pelvis_series(report), marks) +
+          "</section>\n";
   page += "</body></html>\n";
   return page;
 }

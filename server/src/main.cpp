@@ -34,8 +34,10 @@ options:
   --port N                  TCP port (default 7600); 0 picks free ports for both listeners
   --http-port N             HTTP and WebSocket port (default 7601; 0: a free port)
   --threads N               worker threads (default: one per core)
-  --models DIR              humanoid files humanoid.load may name, each also loaded at start
-  --web-root DIR            the files served at /: the web viewer (default: the installed one)
+  --models DIR              humanoid files humanoid.load may name; each .xml, .x3d and .bvh there
+                            is also loaded at start (a .bvh with its clip)
+  --web-root DIR            the files served at /: the web viewer (default: ../share/strider/web
+                            from the striderd executable, the installed one)
   --token T                 required by humanoid.load and humanoid.unload (or STRIDER_TOKEN)
   --config FILE             a JSON object of these options, by their names without "--"
   --max-connections N       (default 1024)

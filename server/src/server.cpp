@@ -16,7 +16,7 @@
 #include "gait_report_page.h"
 #include "session.h"
 #include "state.h"
-#include "strider/motion/humanoid_xml.h"
+#include "strider/motion/humanoid_file.h"
 
 namespace strider::server {
 namespace {
@@ -198,13 +198,15 @@ void Server::load_models() {
   if (!directory) return;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(*directory, ec)) {
-    if (entry.path().extension() != ".xml") continue;
+    const auto extension = entry.path().extension();
+    if (extension != ".xml" && extension != ".x3d" && extension != ".bvh") continue;
     const std::string file = entry.path().filename().string();
-    auto raw = motion::read_humanoid_xml_file(entry.path().string(), motion::FileFrame::hanim());
+    auto raw = motion::read_humanoid_file(entry.path().string(), motion::FileFrame::hanim());
     if (!raw) {
       log(*state_, LogLevel::warning, "models: " + raw.error().message);
       continue;
     }
+    for (const std::string& note : raw.value().notes) log(*state_, LogLevel::info, "models: " + note);
     const std::string name = raw.value().name.empty() ? entry.path().stem().string() : raw.value().name;
     nlohmann::json request = {{"op", "humanoid.load"}, {"name", name}, {"file", file}};
     if (state_->options.service.token) request["token"] = *state_->options.service.token;
@@ -215,9 +217,21 @@ void Server::load_models() {
   if (ec) log(*state_, LogLevel::warning, "models: cannot list " + directory->string() + ": " + ec.message());
 }
 
+namespace {
+
+// The viewer installed beside this striderd: share/strider/web from the executable's directory.
+std::filesystem::path installed_web_root() {
+  std::error_code error;
+  const std::filesystem::path executable = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) return STRIDER_WEB_ROOT_FROM_BINARY;
+  return (executable.parent_path() / STRIDER_WEB_ROOT_FROM_BINARY).lexically_normal();
+}
+
+}  // namespace
+
 void Server::load_web_files() {
   const auto& given = state_->options.web_root;
-  const std::filesystem::path root = given.value_or(STRIDER_INSTALLED_WEB_ROOT);
+  const std::filesystem::path root = given.value_or(installed_web_root());
   if (!given && !std::filesystem::is_directory(root)) {
     log(*state_, LogLevel::info, "no web viewer: " + root.string() + " is not there (--web-root)");
     return;

@@ -46,9 +46,9 @@ void WorkGate::leave() {
 }
 
 bool may_work_long(std::string_view request) {
-  static constexpr std::array<std::string_view, 7> long_ops = {"gait.stream", "stream.update", "gait.sample",
+  static constexpr std::array<std::string_view, 8> long_ops = {"gait.stream", "stream.update", "gait.sample",
                                                                "gait.report", "motion.sample", "export.bvh",
-                                                               "humanoid.load"};
+                                                               "export.gltf", "humanoid.load"};
   for (const std::string_view op : long_ops) {
     if (request.find(op) != std::string_view::npos) return true;
   }

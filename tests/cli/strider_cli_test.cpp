@@ -31,7 +31,7 @@ Run strider(const std::string& arguments) {
 }  // namespace
 
 TEST_CASE("strider --help and every subcommand's --help succeed") {
-  for (const char* arguments : {"--help", "info --help", "fk --help", "walk --help", "gait-report --help"}) {
+  for (const char* arguments : {"--help", "info --help", "fk --help", "walk --help", "gait-report --help", "clip --help"}) {
     const Run run = strider(arguments);
     CHECK(run.exit_code == 0);
     CHECK_THAT(run.output, Contains("usage: strider"));
@@ -234,4 +234,138 @@ TEST_CASE("strider gait-report prints the walk's figures and writes the report p
   const Run too_fast = strider("gait-report --cadence 200 --out x.html");
   CHECK(too_fast.exit_code == 2);
   CHECK_THAT(too_fast.output, Contains("above the maximum of 182 steps/min"));
+}
+
+TEST_CASE("strider info reads an H-Anim X3D file, noting what it leaves out") {
+  const Run run = strider(std::string("info ") + STRIDER_TEST_DATA_DIR + "/hanim/JinLOA1.x3d");
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.output, Contains("humanoid  JinLOA1"));
+  CHECK_THAT(run.output, Contains("author    Jin Hoon Lee and Min Joo Lee"));
+  CHECK_THAT(run.output, Contains("joints    18"));
+  CHECK_THAT(run.output, Contains("height    1.2103 model units"));
+  CHECK_THAT(run.output, Contains("humanoid_root"));
+  CHECK_THAT(run.output, Contains("l_talocrural"));
+  CHECK_THAT(run.output, Contains("/hanim/JinLOA1.x3d: ignored 18 Shape nodes (geometry)"));
+}
+
+namespace {
+
+// The first `count` bytes of the file at `path`, which is removed.
+std::string take_start(const std::string& path, std::size_t count) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  REQUIRE(file != nullptr);
+  std::string start(count, '\0');
+  start.resize(std::fread(start.data(), 1, count, file));
+  std::fclose(file);
+  std::remove(path.c_str());
+  return start;
+}
+
+}  // namespace
+
+TEST_CASE("strider walk and motion write glTF, binary or text by the file's extension", "[gltf]") {
+  const std::string glb = "/tmp/strider_cli_walk_test.glb";
+  REQUIRE(strider("walk --seconds 0.25 --fps 20 --gltf " + glb).exit_code == 0);
+  CHECK(take_start(glb, 4) == "glTF");
+  const std::string gltf = "/tmp/strider_cli_walk_test.GLTF";
+  REQUIRE(strider("walk --seconds 0.25 --fps 20 --gltf " + gltf).exit_code == 0);
+  CHECK(take_start(gltf, 9) == "{\"asset\":");
+  const std::string motion = "/tmp/strider_cli_motion_test.glb";
+  REQUIRE(strider(std::string("motion ") + STRIDER_MODELS_DIR + "/wave.motion.json --fps 5 --gltf " + motion).exit_code == 0);
+  CHECK(take_start(motion, 4) == "glTF");
+
+  const Run unknown = strider("walk --gltf walk.obj");
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.output, Contains("--gltf: \"walk.obj\" ends in neither .glb (binary glTF) nor .gltf (glTF text)"));
+  CHECK(strider("walk --json --gltf walk.glb").exit_code == 2);
+  CHECK(strider("walk --positions --bvh walk.bvh").exit_code == 2);
+  CHECK_THAT(strider("walk --help").output, Contains("--gltf FILE"));
+  CHECK_THAT(strider("motion --help").output, Contains("--gltf OUT"));
+}
+
+TEST_CASE("strider walk --positions prints every joint's world position in each frame") {
+  const Run run = strider("walk --seconds 0.5 --fps 10 --positions");
+  REQUIRE(run.exit_code == 0);
+  const auto frames = nlohmann::json::parse(run.output)["frames"];
+  REQUIRE(frames.size() == 6);
+  for (const auto& frame : frames) {
+    REQUIRE(frame["positions"].size() == 25);
+    const auto& root = frame["positions"][0];
+    const auto& translation = frame["root_translation"];
+    CHECK(root[0].get<double>() == Approx(translation[0].get<double>()));  // the Little's rest centre is x 0
+    CHECK(root[1].get<double>() == Approx(3.8563 + translation[1].get<double>()));
+  }
+  CHECK_FALSE(nlohmann::json::parse(strider("walk --seconds 0.1 --fps 10").output)["frames"][0].contains("positions"));
+}
+
+TEST_CASE("strider reads a BVH capture as a humanoid, and plays its clip retargeted onto the Little", "[cli][clip]") {
+  const std::string capture = std::string(STRIDER_TEST_DATA_DIR) + "/cmu_07_04_walk.bvh";
+  const Run info = strider("info " + capture);
+  REQUIRE(info.exit_code == 0);
+  CHECK_THAT(info.output, Contains("joints    31"));
+  CHECK_THAT(info.output, Contains("l_knee"));
+
+  const Run clip = strider("clip " + capture + " --first-frame 1 --onto little --fps 30 --positions");
+  REQUIRE(clip.exit_code == 0);
+  const auto out = nlohmann::json::parse(clip.output);
+  CHECK(out.at("humanoid") == "Little");
+  CHECK(out.at("joints").size() == 25);
+  CHECK(out.at("duration").get<double>() == Approx(448 * 0.0083333));
+  CHECK(out.at("frames").size() == 112);  // 0 to 3.7333 s at 30 frames a second
+  double lowest = 1e9;
+  for (const auto& frame : out.at("frames")) {
+    for (const auto& position : frame.at("positions")) lowest = std::min(lowest, position[1].get<double>());
+  }
+  CHECK(std::abs(lowest) < 0.03 * 7.3858);  // the Little's feet on the ground
+
+  CHECK(strider("clip " + capture + " --first-frame 450").exit_code == 2);
+  CHECK(strider("clip " + std::string(STRIDER_MODELS_DIR) + "/little.xml").exit_code == 1);
+}
+
+namespace {
+
+// The number printed right after the first `label` in `text`.
+double number_after(const std::string& text, const std::string& label) {
+  const auto at = text.find(label);
+  REQUIRE(at != std::string::npos);
+  return std::stod(text.substr(at + label.size()));
+}
+
+}  // namespace
+
+TEST_CASE("strider gait-report --clip measures a motion capture beside the walk, on one page") {
+  const std::string clip_file = std::string(STRIDER_TEST_DATA_DIR) + "/cmu_07_04_walk.bvh";
+  const std::string out = "/tmp/strider_cli_gait_report_clip.html";
+  const Run run = strider("gait-report --cadence 81.8 --clip " + clip_file + " --first-frame 1 --clip-scale 0.056444 --out " + out);
+  REQUIRE(run.exit_code == 0);
+  CHECK_THAT(run.output, Contains("humanoid Little: 81.8 steps/min"));
+  // The CMU walk as measured, in metres: slow, its knee more bent than the normal gait's.
+  const auto at = run.output.find("clip cmu_07_04_walk.bvh: ");
+  REQUIRE(at != std::string::npos);
+  const std::string clip = run.output.substr(at);
+  CHECK(number_after(clip, "clip cmu_07_04_walk.bvh: ") == Approx(81.8).margin(1.0));  // steps/min
+  CHECK(number_after(clip, "step ") == Approx(0.646).margin(0.01));                     // m
+  CHECK(number_after(clip, "units, ") == Approx(0.915).margin(0.02));                   // m/s
+  CHECK(number_after(clip, "double support ") == Approx(12.5).margin(2.0));             // %
+  CHECK(number_after(clip, "pelvis vertical ") == Approx(3.2).margin(0.3));             // % of height
+  CHECK(number_after(clip, "hip r ") >= 0.95);
+  CHECK(number_after(clip, "knee r ") == Approx(0.82).margin(0.03));
+  CHECK(number_after(clip.substr(clip.find("knee r ")), "RMS ") == Approx(15.3).margin(1.0));  // degrees
+  CHECK(number_after(clip, "ankle r ") == Approx(0.58).margin(0.05));
+  CHECK_THAT(run.output, Contains("wrote " + out));
+  const std::string page = take_start(out, 1 << 20);
+  CHECK_THAT(page, Contains("<th>this walk</th><th>cmu_07_04_walk.bvh (recorded)</th><th>normal gait</th>"));
+  CHECK_THAT(page, Contains("<td>81.8 steps/min</td><td>81.8 steps/min</td>"));
+  CHECK_THAT(page, Contains(">recorded left</text>"));
+  CHECK_THAT(page, Contains("id=\"contacts-recorded\""));
+
+  CHECK_THAT(strider("gait-report --help").output, Contains("--clip FILE.bvh"));
+  const Run alone = strider("gait-report --first-frame 1 --out x.html");
+  CHECK(alone.exit_code == 2);
+  CHECK_THAT(alone.output, Contains("need --clip FILE.bvh"));
+  CHECK(strider("gait-report --clip " + clip_file + " --clip-up +z --out x.html").exit_code == 2);
+  CHECK(strider("gait-report --clip " + clip_file + " --first-frame -1 --out x.html").exit_code == 2);
+  const Run missing = strider("gait-report --clip /nonexistent/walk.bvh --out x.html");
+  CHECK(missing.exit_code == 1);
+  CHECK_THAT(missing.output, Contains("/nonexistent/walk.bvh"));
 }

@@ -12,6 +12,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "strider/documents/gltf.h"
 #include "strider/documents/motion_document.h"
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/joint_limits.h"
@@ -694,6 +695,40 @@ TEST_CASE("export.bvh writes a walk or a motion as BVH", "[protocol]") {
   check_error(error_of(service, mixed), "bad_request", "$.from");
 }
 
+TEST_CASE("export.gltf writes a walk or a motion as GLB in base64 or as glTF text", "[protocol]") {
+  Service service;
+  const json glb = result_of(service, walk_request("export.gltf"));
+  CHECK(glb.at("container") == "glb");
+  CHECK(glb.at("encoding") == "base64");
+  CHECK(glb.at("frames") == 31);
+  CHECK_THAT(glb.at("gltf").get<std::string>(), StartsWith(strider::documents::base64_of(std::string("glTF\x02\0", 6))));
+
+  json text_request = walk_request("export.gltf");
+  text_request["container"] = "gltf";
+  const json text = result_of(service, text_request);
+  CHECK(text.at("container") == "gltf");
+  CHECK_FALSE(text.contains("encoding"));
+  const json asset = json::parse(text.at("gltf").get<std::string>());
+  CHECK(asset.at("nodes").size() == 25);
+  CHECK(asset.at("animations").at(0).at("name") == "walk");
+  CHECK(asset.at("accessors").at(asset.at("animations").at(0).at("samplers").at(0).at("input").get<std::size_t>()).at("count") == 31);
+
+  const json motion = result_of(service, {{"op", "export.gltf"},
+                                          {"humanoid", "Little"},
+                                          {"motion", json::parse(models_file("wave.motion.json"))},
+                                          {"fps", 10},
+                                          {"container", "gltf"}});
+  CHECK(motion.at("frames") == 41);
+  CHECK(json::parse(motion.at("gltf").get<std::string>()).at("animations").at(0).at("name") == "motion");
+
+  json unknown = walk_request("export.gltf");
+  unknown["container"] = "obj";
+  check_error(error_of(service, unknown), "bad_request", "$.container");
+  json mixed = walk_request("export.gltf");
+  mixed["motion"] = json::parse(models_file("wave.motion.json"));
+  check_error(error_of(service, mixed), "bad_request", "$.from");
+}
+
 TEST_CASE("malformed requests get one error code each, with the field", "[protocol]") {
   Service service;
   SECTION("not JSON, or not an object") {
@@ -873,4 +908,124 @@ TEST_CASE("gait.report measures a walk against the normal gait, and draws its pa
   check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Little"}, {"gait", {{"step_frequency", 300}}}}),
               "bad_request", "$.gait");
   check_error(error_of(service, {{"op", "gait.report"}, {"humanoid", "Little"}, {"html", 1}}), "bad_request", "$.html");
+}
+
+TEST_CASE("humanoid.load reads an H-Anim X3D file's text, told by its content, with all four limbs", "[protocol]") {
+  std::ifstream file(STRIDER_TEST_DATA_DIR "/hanim/JinLOA1.x3d", std::ios::binary);
+  REQUIRE(file);
+  const std::string x3d((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  Service service;
+  const json loaded = result_of(service, {{"op", "humanoid.load"}, {"name", "Jin"}, {"xml", x3d}});
+  CHECK(loaded.at("joints") == 18);
+  CHECK(loaded.at("height").get<double>() == Approx((57.43 - 3.64) * 0.0225).margin(1e-12));
+  const json description = result_of(service, {{"op", "humanoid.describe"}, {"humanoid", "Jin"}});
+  CHECK(description.at("joints")[0].at("name") == "humanoid_root");
+  const json& chains = description.at("chains");
+  CHECK(chains.size() == 4);
+  CHECK(chains.at("left_arm").at("joints") == json::array({"l_shoulder", "l_elbow", "l_radiocarpal"}));
+  CHECK(chains.at("right_arm").at("joints") == json::array({"r_shoulder", "r_elbow", "r_radiocarpal"}));
+  CHECK(chains.at("left_leg").at("joints") == json::array({"l_hip", "l_knee", "l_talocrural"}));
+  CHECK(chains.at("right_leg").at("joints") == json::array({"r_hip", "r_knee", "r_talocrural"}));
+  CHECK(description.at("feet").at("left").at("ankle") == "l_talocrural");
+
+  const json broken = error_of(service, {{"op", "humanoid.load"}, {"name", "Broken"},
+                                         {"xml", "<X3D><Scene><HAnimHumanoid>\n<HAnimJoint USE=\"x\"/>"
+                                                 "</HAnimHumanoid></Scene></X3D>"}});
+  check_error(broken, "bad_request", "$.xml");
+  CHECK(broken.at("message") == "xml:2: <HAnimJoint USE=\"x\">: USE of \"x\", which no DEF before it defines");
+  const json neither = error_of(service, {{"op", "humanoid.load"}, {"name", "Neither"}, {"xml", "<Skeleton/>"}});
+  check_error(neither, "bad_request", "$.xml");
+  CHECK(neither.at("message") == "xml: neither a strider humanoid (<Humanoid>), an H-Anim X3D file (<X3D>/<HAnimHumanoid>) "
+                                 "nor BVH (HIERARCHY)");
+  const json bvh_as_xml = error_of(service, {{"op", "humanoid.load"}, {"name", "Capture"}, {"xml", "HIERARCHY\nROOT Hips"}});
+  check_error(bvh_as_xml, "bad_request", "$.xml");
+  CHECK(bvh_as_xml.at("message") == "BVH text goes in \"bvh\", which loads its frames as a clip too");
+}
+
+std::string test_data_file(const std::string& name) {
+  std::ifstream file(std::string(STRIDER_TEST_DATA_DIR) + "/" + name, std::ios::binary);
+  REQUIRE(file);
+  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+
+json load_cmu_walk(Service& service) {
+  return result_of(service, {{"op", "humanoid.load"}, {"name", "CMU"}, {"bvh", test_data_file("cmu_07_04_walk.bvh")},
+                             {"first_frame", 1}});
+}
+
+TEST_CASE("humanoid.load of a BVH capture loads its hierarchy as a humanoid and its frames as a clip", "[protocol][clip]") {
+  Service service;
+  const json loaded = load_cmu_walk(service);
+  CHECK(loaded.at("joints") == 31);
+  // Frame 0, CMU's standing reference pose, is dropped: 449 frames at 120 Hz.
+  CHECK(loaded.at("clip").at("frames") == 449);
+  CHECK(loaded.at("clip").at("frame_time").get<double>() == Approx(0.0083333));
+  CHECK(loaded.at("clip").at("duration").get<double>() == Approx(448 * 0.0083333));
+  const json chains = result_of(service, {{"op", "humanoid.describe"}, {"humanoid", "CMU"}}).at("chains");
+  CHECK(chains.at("left_leg").at("joints") == json::array({"l_hip", "l_knee", "l_ankle"}));
+
+  json out_of_range = {{"op", "humanoid.load"}, {"name", "CMU2"}, {"bvh", test_data_file("cmu_07_04_walk.bvh")},
+                       {"first_frame", 450}};
+  check_error(error_of(service, out_of_range), "bad_request", "$.first_frame");
+  check_error(error_of(service, {{"op", "humanoid.load"}, {"name", "Bad"}, {"bvh", "HIERARCHY\nROOT Hips\n{"}}),
+              "bad_request", "$.bvh");
+  check_error(error_of(service, {{"op", "humanoid.load"}, {"name", "Two"}, {"bvh", "HIERARCHY"}, {"xml", "<Humanoid/>"}}),
+              "bad_request", "$.bvh");
+  json xml_with_frame = load_copy("Copy");
+  xml_with_frame["first_frame"] = 1;
+  check_error(error_of(service, xml_with_frame), "bad_request", "$.first_frame");
+}
+
+TEST_CASE("motion.sample plays a clip at its frame times, looped on forward, and retargeted onto another humanoid",
+          "[protocol][clip]") {
+  Service service;
+  load_cmu_walk(service);
+  const double frame_time = 0.0083333;
+  const json own = result_of(service, {{"op", "motion.sample"}, {"humanoid", "CMU"}, {"clip", "CMU"}, {"fps", 120}, {"to", 0.5}});
+  CHECK(own.at("frames").size() == 61);
+  CHECK(own.at("duration").get<double>() == Approx(448 * frame_time));
+
+  // Looped, the second loop's first frame is the first frame moved on by the loop's travel.
+  const double duration = own.at("duration").get<double>();
+  json looped_request = {{"op", "motion.sample"}, {"humanoid", "CMU"}, {"clip", "CMU"}, {"fps", 1.0 / duration},
+                         {"from", 0.0}, {"to", duration * 1.0000001}, {"loop", true}};
+  const json looped = result_of(service, looped_request).at("frames");
+  REQUIRE(looped.size() == 2);
+  json clamped_request = looped_request;
+  clamped_request.erase("loop");
+  clamped_request["to"] = 3 * duration;
+  clamped_request["fps"] = 1.0 / (1.5 * duration);
+  const json clamped = result_of(service, clamped_request).at("frames");
+  REQUIRE(clamped.size() == 3);
+  CHECK(clamped[2].at("root") == clamped[1].at("root"));  // past the end, the last frame
+  const json first = result_of(service, {{"op", "motion.sample"}, {"humanoid", "CMU"}, {"clip", "CMU"}, {"fps", 10},
+                                         {"to", 0.0}}).at("frames")[0];
+  const json last = result_of(service, {{"op", "motion.sample"}, {"humanoid", "CMU"}, {"clip", "CMU"}, {"fps", 10},
+                                        {"from", duration}, {"to", duration}}).at("frames")[0];
+  for (int axis : {0, 2}) {
+    const double travel = last.at("root")[axis].get<double>() - first.at("root")[axis].get<double>();
+    CHECK(looped[1].at("root")[axis].get<double>() == Approx(first.at("root")[axis].get<double>() + travel).margin(1e-6));
+  }
+  CHECK(looped[1].at("rotations")[3] == first.at("rotations")[3]);
+
+  // Onto the Little: its joints, its feet on the ground throughout.
+  const json little = result_of(service, {{"op", "motion.sample"}, {"humanoid", "Little"}, {"clip", "CMU"}, {"fps", 30},
+                                          {"positions", true}});
+  CHECK(little.at("joints").size() == 25);
+  double lowest = 1e9;
+  for (const json& frame : little.at("frames")) {
+    for (const json& position : frame.at("positions")) lowest = std::min(lowest, position[1].get<double>());
+  }
+  CHECK(std::abs(lowest) < 0.03 * little_humanoid()->body_height());
+
+  check_error(error_of(service, {{"op", "motion.sample"}, {"humanoid", "Little"}, {"clip", "Little"}, {"fps", 30}}),
+              "not_found", "$.clip");
+  check_error(error_of(service, {{"op", "motion.sample"}, {"humanoid", "Little"}, {"clip", "Nobody"}, {"fps", 30}}),
+              "not_found", "$.clip");
+  check_error(error_of(service, {{"op", "motion.sample"}, {"humanoid", "Little"}, {"clip", "CMU"}, {"fps", 30},
+                                 {"from", 1.0}, {"to", 0.5}}),
+              "bad_request", "$.to");
+  check_error(error_of(service, {{"op", "motion.sample"}, {"humanoid", "Little"}, {"loop", true}, {"fps", 30},
+                                 {"motion", json::object()}}),
+              "bad_request", "$.loop");
 }

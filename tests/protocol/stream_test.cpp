@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <string>
@@ -340,4 +342,62 @@ TEST_CASE("a character's start and heading place its walk on the ground", "[prot
   CHECK(later[1].at("positions")[0][0].get<double>() == Approx(later[0].at("positions")[0][2].get<double>() + 5).margin(2e-6));
   CHECK(error_of(service, host, stream_request(json::array({{{"humanoid", "Little"}, {"start", {1}}}}))).at("field") ==
         "$.characters[0].start");
+}
+
+namespace {
+
+std::string cmu_walk_bvh() {
+  std::ifstream file(std::string(STRIDER_TEST_DATA_DIR) + "/cmu_07_04_walk.bvh", std::ios::binary);
+  REQUIRE(file);
+  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST_CASE("a stream plays a clip looped, on its own humanoid or retargeted, beside a walking character", "[protocol][stream][clip]") {
+  Service service;
+  Host host;
+  result_of(service, host, {{"op", "humanoid.load"}, {"name", "CMU"}, {"bvh", cmu_walk_bvh()}, {"first_frame", 1}});
+  json request = stream_request(json::array({{{"humanoid", "CMU"}, {"clip", "CMU"}},
+                                             {{"humanoid", "Little"}, {"clip", "CMU"}, {"start", {2.0, 0.0}}},
+                                             {{"humanoid", "Little"}}}));
+  request["positions"] = true;
+  const json started = result_of(service, host, request);
+  CHECK(started.at("characters")[0].at("clip").at("humanoid") == "CMU");
+  CHECK(started.at("characters")[1].at("clip").at("humanoid") == "CMU");
+  CHECK(started.at("characters")[2].contains("gait"));
+  CHECK(started.at("humanoids").at("CMU").at("joints").size() == 31);
+
+  // The CMU character's frames are motion.sample's of its clip; past the clip's end it goes on.
+  const json sampled = result_of(service, host, {{"op", "motion.sample"}, {"humanoid", "CMU"}, {"clip", "CMU"}, {"fps", 60},
+                                                 {"from", 0.0}, {"to", 1.0}})
+                           .at("frames");
+  for (std::uint64_t frame : {0u, 30u, 60u}) {
+    const json event = json::parse(host.frame(7, frame));
+    const json& clip_character = event.at("characters")[0];
+    const json& rotations = clip_character.at("rotations");
+    REQUIRE(rotations.size() == sampled[frame].at("rotations").size());
+    for (std::size_t j = 0; j < rotations.size(); ++j) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        CHECK(rotations[j][k].get<double>() == Approx(sampled[frame].at("rotations")[j][k].get<double>()).margin(1e-6));
+      }
+    }
+    CHECK(clip_character.at("contacts").at("down").empty());  // a capture does not say which points bear weight
+  }
+  const double duration = started.at("characters")[0].at("clip").at("duration").get<double>();
+  const auto root_z = [&](std::uint64_t frame) { return json::parse(host.frame(7, frame)).at("characters")[0].at("root")[2].get<double>(); };
+  const auto end_frame = static_cast<std::uint64_t>(std::ceil(duration * 60));
+  CHECK(root_z(end_frame + 60) > root_z(end_frame));  // looped on forward
+
+  // A clip has no gait to change: an update of all changes the walkers only; of the clip, refused.
+  const json update = result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"step_frequency", 100}}}});
+  CHECK(update.at("changes").size() == 1);
+  CHECK(update.at("changes")[0].at("character") == 2);
+  CHECK(error_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"character", 0}, {"gait", json::object()}})
+            .at("field") == "$.character");
+
+  CHECK(error_of(service, host, stream_request(json::array({{{"humanoid", "Little"}, {"clip", "CMU"}, {"gait", json::object()}}})))
+            .at("field") == "$.characters[0].gait");
+  CHECK(error_of(service, host, stream_request(json::array({{{"humanoid", "Little"}, {"clip", "Little"}}}))).at("field") ==
+        "$.characters[0].clip");
 }

@@ -216,6 +216,68 @@ const std::string stick_xml =
     "<Humanoid><name>Stick</name><Joint name=\"HumanoidRoot\" center=\"0 1 0\">"
     "<Joint name=\"skullbase\" center=\"0 1.7 0\"/></Joint></Humanoid>";
 
+// Two legs captured over two frames, in CMU's names: a humanoid with feet and a clip.
+const std::string legs_bvh = R"(HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 10 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
+  JOINT LeftUpLeg
+  {
+    OFFSET 1 0 0
+    CHANNELS 3 Zrotation Yrotation Xrotation
+    JOINT LeftLeg
+    {
+      OFFSET 0 -4.5 0.2
+      CHANNELS 3 Zrotation Yrotation Xrotation
+      JOINT LeftFoot
+      {
+        OFFSET 0 -4.5 -0.2
+        CHANNELS 3 Zrotation Yrotation Xrotation
+        JOINT LeftToeBase
+        {
+          OFFSET 0 -0.8 1.5
+          CHANNELS 3 Zrotation Yrotation Xrotation
+          End Site
+          {
+            OFFSET 0 0 0.5
+          }
+        }
+      }
+    }
+  }
+  JOINT RightUpLeg
+  {
+    OFFSET -1 0 0
+    CHANNELS 3 Zrotation Yrotation Xrotation
+    JOINT RightLeg
+    {
+      OFFSET 0 -4.5 0.2
+      CHANNELS 3 Zrotation Yrotation Xrotation
+      JOINT RightFoot
+      {
+        OFFSET 0 -4.5 -0.2
+        CHANNELS 3 Zrotation Yrotation Xrotation
+        JOINT RightToeBase
+        {
+          OFFSET 0 -0.8 1.5
+          CHANNELS 3 Zrotation Yrotation Xrotation
+          End Site
+          {
+            OFFSET 0 0 0.5
+          }
+        }
+      }
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: 0.5
+0 10 0 0 0 0 0 0 -20 0 0 30 0 0 -10 0 0 0 0 0 20 0 0 5 0 0 0 0 0 0
+0 10 1 0 0 0 0 0 20 0 0 5 0 0 0 0 0 0 0 0 -20 0 0 30 0 0 -10 0 0 0
+)";
+
 json little_walkers(int count) {
   json characters = json::array();
   for (int i = 0; i < count; ++i) characters.push_back({{"humanoid", "Little"}, {"path", {{3.0 * i, 0}, {3.0 * i, 1}}}});
@@ -440,6 +502,16 @@ TEST_CASE("every operation answers over TCP and WebSocket, and each fault has it
     ok({{"id", 8}, {"op", "gait.sample"}, {"humanoid", "Little"}, {"to", 0.2}, {"fps", 10}, {"positions", true}});
     ok({{"id", 9}, {"op", "motion.sample"}, {"humanoid", "Little"}, {"motion", wave}, {"fps", 4}});
     ok({{"id", 10}, {"op", "export.bvh"}, {"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}});
+    ok({{"id", 16}, {"op", "export.gltf"}, {"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}});
+    ok({{"id", 17}, {"op", "export.gltf"}, {"humanoid", "Little"}, {"to", 0.1}, {"fps", 10}, {"container", "gltf"}});
+    const std::string legs = client == &tcp ? "LegsTcp" : "LegsWs";
+    const json loaded = ok({{"id", 18}, {"op", "humanoid.load"}, {"name", legs}, {"bvh", legs_bvh}, {"token", "secret"}});
+    CHECK(loaded["clip"]["frames"] == 2);
+    ok({{"id", 19}, {"op", "motion.sample"}, {"humanoid", "Little"}, {"clip", legs}, {"fps", 4}, {"loop", true}, {"to", 2}});
+    const json clip_stream = ok({{"id", 28}, {"op", "gait.stream"}, {"fps", 30}, {"frames", 2}, {"positions", true},
+                                 {"characters", {{{"humanoid", legs}, {"clip", legs}}, {{"humanoid", "Little"}, {"clip", legs}}}}});
+    CHECK(clip_stream["characters"][1]["clip"]["humanoid"] == legs);
+    for (int events = 0; events < 3;) events += client->read().contains("event") ? 1 : 0;  // 2 frames, then "finished"
     ok({{"id", 15}, {"op", "gait.report"}, {"humanoid", "Little"}});
     const json started = ok({{"id", 11}, {"op", "gait.stream"}, {"fps", 30}, {"characters", little_walkers(2)}});
     ok({{"id", 12}, {"op", "stream.update"}, {"stream", started["stream"]}, {"gait", {{"velocity", 4}}}});
@@ -712,4 +784,23 @@ TEST_CASE("an idle connection is closed, one with a stream is not", "[server][st
   int frames = 0;
   for (int i = 0; i < 15; ++i) frames += streaming.read()["event"] == "frame" ? 1 : 0;
   CHECK(frames == 15);  // 1.5 s of frames at 10 fps, the stream still running
+}
+
+TEST_CASE("striderd loads the H-Anim X3D files of its models directory", "[server]") {
+  const std::filesystem::path directory = std::filesystem::temp_directory_path() / "striderd_test_x3d_models";
+  std::filesystem::remove_all(directory);
+  std::filesystem::create_directories(directory);
+  std::filesystem::copy_file(STRIDER_TEST_DATA_DIR "/hanim/BoxMan.x3d", directory / "BoxMan.x3d");
+  Daemon daemon({"--models", directory.string()});
+  TcpClient tcp(daemon.tcp_port());
+  const json list = tcp.call({{"op", "humanoid.list"}});
+  REQUIRE(list["ok"] == true);
+  CHECK(list["result"]["humanoids"].size() == 2);
+  const json description = tcp.call({{"op", "humanoid.describe"}, {"humanoid", "Humanoid"}});
+  REQUIRE(description["ok"] == true);
+  CHECK(description["result"]["joints"].size() == 17);
+  CHECK(description["result"]["chains"].size() == 4);
+  const json again = tcp.call({{"op", "humanoid.load"}, {"name", "BoxMan2"}, {"file", "BoxMan.x3d"}});
+  CHECK(again["ok"] == true);
+  std::filesystem::remove_all(directory);
 }

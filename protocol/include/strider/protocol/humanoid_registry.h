@@ -1,13 +1,19 @@
 #pragma once
-// The humanoids a service knows, by name. Safe to use from any number of threads at once.
+// The humanoids a service knows, by name, each with the motion-capture clip it came with, if any.
+// Safe to use from any number of threads at once.
 
 #include <cstddef>
+#include <memory>
 #include <shared_mutex>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "strider/motion/skeleton.h"
+
+namespace strider::motion {
+class Clip;  // clip.h
+}
 
 namespace strider::protocol {
 
@@ -18,17 +24,20 @@ class HumanoidRegistry {
   struct Entry {
     std::string name;
     motion::SharedSkeleton skeleton;
+    std::shared_ptr<const motion::Clip> clip;  // null for a humanoid without one
   };
 
   // Starts with the built-in Little humanoid, named "Little"; holds at most `capacity` humanoids
   // (Little among them) at once.
   explicit HumanoidRegistry(std::size_t capacity);
 
-  LoadOutcome load(std::string name, motion::SharedSkeleton skeleton);
+  LoadOutcome load(std::string name, motion::SharedSkeleton skeleton, std::shared_ptr<const motion::Clip> clip = nullptr);
   // False when no humanoid has the name. Whoever still holds the skeleton keeps using it.
   bool unload(std::string_view name);
   // Nothing (a null pointer) when no humanoid has the name.
   motion::SharedSkeleton find(std::string_view name) const;
+  // Nothing when no humanoid has the name or it has no clip.
+  std::shared_ptr<const motion::Clip> find_clip(std::string_view name) const;
   // In the order they were loaded.
   std::vector<Entry> list() const;
 

@@ -14,7 +14,7 @@ struct Limits {
   std::size_t max_humanoid_xml_bytes = 4u << 20;  // humanoid.load's XML, inline or from a file
   std::size_t max_humanoids = 64;                 // loaded at once, the built-in one included
   std::size_t max_batch = 1024;                   // goals of one ik.solve
-  std::size_t max_frames_per_sample = 10000;      // frames of one gait.sample, motion.sample or export.bvh
+  std::size_t max_frames_per_sample = 10000;      // frames of one gait.sample, motion.sample, export.bvh or export.gltf
   double max_fps = 240.0;                         // frames per second
   double max_seconds = 3600.0;                    // the latest time sampled, and a motion's duration
   std::size_t max_connections = 1024;             // open at once, TCP and WebSocket together
