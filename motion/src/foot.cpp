@@ -1,5 +1,6 @@
 #include "strider/motion/foot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 
@@ -65,6 +66,12 @@ Result<FootPoints, std::string> foot_points(const Skeleton& skeleton, FootSide s
              "\" has no joint below it and no site for the ball of the foot";
     }
     foot.ball = skeleton.rest_centres()[*child] - ankle_centre;
+    const double ahead = std::hypot(foot.ball.x, foot.ball.z);
+    const double height = skeleton.body_height();
+    if (ahead > 0.0 && ahead < shortest_forefoot * height) {
+      const double stretch = human_forefoot * height / ahead;
+      foot.ball = {stretch * foot.ball.x, std::min(foot.ball.y, -human_ankle_height * height), stretch * foot.ball.z};
+    }
   }
   if (!(foot.ball.z > 0.0)) return "the ball of the " + prefix + "foot is not ahead of its ankle";
 

@@ -246,26 +246,6 @@ RawJoint* raw_joint_named(RawJoint& joint, std::string_view name) {
   return nullptr;
 }
 
-// The humanoid of `path` with a human forefoot: on each foot a site for the ball (foot.h), 8% of the
-// body height ahead of the ankle and 4% below it, where a human's metatarsal heads are (14 and 7 cm
-// for a 1.75 m adult). JinLOA1's lowest point, and so its body height, then moves down 3.4%.
-SharedSkeleton with_human_forefoot(const std::string& path) {
-  RawHumanoid raw = read_file(path);
-  const SharedSkeleton as_read = skeleton_of(raw);
-  const double height = as_read->body_height();
-  for (const std::string side : {"l_", "r_"}) {
-    const auto ankle = find_hanim_joint(*as_read, side + "ankle");
-    REQUIRE(ankle.has_value());
-    RawJoint* joint = raw_joint_named(raw.roots[0], joint_name(*as_read, *ankle));
-    REQUIRE(joint != nullptr);
-    RawSite ball;
-    ball.name = side + "ball";
-    ball.centre = joint->centre + glm::dvec3(0.0, -0.04 * height, 0.08 * height);
-    joint->sites.push_back(ball);
-  }
-  return skeleton_of(raw);
-}
-
 Walk default_walk(const SharedSkeleton& skeleton) {
   auto walk = Walk::build(skeleton, resolve_gait(GaitParameters{}, skeleton->body_height()).value());
   INFO(skeleton->name() << ": " << (walk ? "" : walk.error()));
@@ -324,12 +304,11 @@ double contact_slide(const Walk& walk) {
 
 }  // namespace
 
-// Both files' legs, with a human forefoot, walk the walk tests' human walk: knees without limits
-// (their rest bends of 2.5 and 1.2 degrees below straight_rest_bend, so hinged about the lateral
-// axis, flexing back), bending one way and without a flip.
-// BoxMan's own feet have one: its ball lies toward its toe tips (foot.h), 15.4 cm ahead of the ankle.
-TEST_CASE("with a human forefoot the default walks of both files have a human walk's knee, hip and ankle", "[hanim]") {
-  for (const SharedSkeleton& skeleton : {skeleton_of(read_file(box_man_path)), with_human_forefoot(jin_path)}) {
+// Both files walk the walk tests' human walk: knees without limits (their rest bends of 2.5 and 1.2
+// degrees below straight_rest_bend, so hinged about the lateral axis, flexing back), bending one way
+// and without a flip; BoxMan's ball toward its toe tips, JinLOA1's stub of a forefoot a human's.
+TEST_CASE("the default walks of both files have a human walk's knee, hip, ankle, events and pelvis", "[hanim]") {
+  for (const SharedSkeleton& skeleton : {skeleton_of(read_file(box_man_path)), skeleton_of(read_file(jin_path))}) {
     const Walk walk = default_walk(skeleton);
     const GaitAnalysis analysis = analysis_of(walk);
     INFO(walk.skeleton().name());
@@ -355,47 +334,24 @@ TEST_CASE("with a human forefoot the default walks of both files have a human wa
   }
 }
 
-// JinLOA1 as it is: its forefoot is too short for the default step (0.44 of body height, 0.53 m), by
-// its geometry. It has no toe-tip site, so the ball is the ankle's child joint, its
-// l_metatarsophalangeal, 3.3 cm ahead of the ankle (2.7% of its height) and 0.7 cm below it, against
-// 7.0% on the Little, 8.6% on BoxMan (its ball toward its toe tips), 10% on LongLegs and 8% on a
-// human. At the left toe-off the hip is 0.718 m from where the foot's ball was planted, and the leg
-// reaches 0.632 m plus 0.033 m from ankle to ball: 1.080 times what it can (the Little 0.971). So
-// through pre-swing the trailing leg is straight, short of its foot (the ball leaves its place by
-// 4.4% of body height before toe-off), the knee straightens where a human's flexes to 40 degrees at
-// toe-off, the swing starts straight, and the strike falls back to an 11-degree knee. Keeping the
-// ball planted instead (tried: the pelvis lowered to where the trailing leg reaches its foot) takes
-// the loading-response knee to 56 degrees (normal: 17) and the pelvis's travel to 7.0%, with knee r
-// 0.17: no better. With a human's forefoot (the case above) it meets every figure: the walk needs the
-// ratio at toe-off below some 0.97, which a forefoot of 7% of body height misses (0.99) and 8% meets.
-// What its own feet achieve: knee r 0.265, RMS 21.8 degrees; hip r 0.831; ankle r 0.676; heel-off at
-// 41.6%; the swing knee's peak at 83%; the fastest joint, a knee straight in early swing, 5,400
-// degrees/s, a rate that stays bounded at finer frames (a flip, as before limb_ik's rule for a
-// straight rest, turned a joint half round between frames: 216,000 degrees/s).
-TEST_CASE("JinLOA1's own forefoot is too short for the default step: what its walk achieves", "[hanim]") {
-  struct Achieved {
-    std::string path;
-    double ball_ahead, toe_off_reach, knee_r, knee_rms, hip_r, ankle_r, heel_off, swing_peak_phase, fastest;
-  };
-  for (const Achieved& file : {Achieved{jin_path, 0.027, 1.080, 0.25, 22.5, 0.82, 0.65, 0.42, 0.84, 6000.0}}) {
-    const Walk walk = default_walk(skeleton_of(read_file(file.path)));
-    const GaitAnalysis analysis = analysis_of(walk);
-    INFO(walk.skeleton().name());
-    CHECK(walk.foot(0).ball.z / walk.skeleton().body_height() == Approx(file.ball_ahead).margin(0.001));
-    CHECK(toe_off_reach(walk) == Approx(file.toe_off_reach).margin(0.002));
-    CHECK(analysis.knee.r >= file.knee_r);
-    CHECK(analysis.knee.rms <= file.knee_rms);
-    CHECK(analysis.hip.r >= file.hip_r);
-    CHECK(analysis.ankle.r >= file.ankle_r);
-    for (const FootEvents& events : analysis.events) {
-      CHECK(events.heel_off >= 0.25);
-      CHECK(events.heel_off <= file.heel_off);
-    }
-    CHECK(analysis.knee_swing_peak_phase <= file.swing_peak_phase);
-    CHECK(analysis.peak_joint_speed <= file.fastest);  // degrees/s
-    // No jump: four times the frames, not four times the fastest turn.
-    CHECK(analysis_of(walk, 4800.0).peak_joint_speed <= 2.0 * analysis.peak_joint_speed);
+// JinLOA1's own forefoot is a stub, its ball (the l_metatarsophalangeal joint) 3.3 cm ahead of the
+// ankle, 2.7% of its height, and 0.7 cm below it: at the left toe-off the hip would be 1.080 times as
+// far from the planted ball as the leg and foot reach, so the trailing foot would slide by 4.4% of
+// body height with the knee straight (knee r 0.265). Taken as a human's (foot.h), the ball lies 8%
+// of the height ahead of the ankle and 4% below, and the ratio is 0.958.
+TEST_CASE("a stub of a forefoot is taken as a human's, and the walk rolls over it", "[hanim]") {
+  const SharedSkeleton jin = skeleton_of(read_file(jin_path));
+  const double height = jin->body_height();
+  for (FootSide side : {FootSide::left, FootSide::right}) {
+    const FootPoints foot = foot_points(*jin, side).value();
+    CHECK(std::hypot(foot.ball.x, foot.ball.z) == Approx(human_forefoot * height));
+    CHECK(foot.ball.y == Approx(-human_ankle_height * height));
+    CHECK_FALSE(foot.ball_site.has_value());
   }
+  CHECK(toe_off_reach(default_walk(jin)) < 0.97);
+  // BoxMan's mid-foot joint is a stub too, but its toe-tip site places the ball, 8.6% ahead.
+  const SharedSkeleton box_man = skeleton_of(read_file(box_man_path));
+  CHECK(foot_points(*box_man, FootSide::left).value().ball.z / box_man->body_height() == Approx(0.0861).margin(1e-4));
 }
 
 TEST_CASE("the humanoid's translation, rotation, scale and centre, and enclosing Transforms, place the skeleton", "[hanim]") {

@@ -17,7 +17,11 @@
 //         on the sole at the tip's height, ball_toward_tip of the way from the ankle to the tip
 //         along the ground (a human's metatarsal heads lie some 14 cm ahead of the ankle, the toe
 //         tips 20 cm: the mid-foot joint of H-Anim's low levels of articulation lies well short of
-//         the ball); else the centre of the ankle's child joint (midtarsal or metatarsophalangeal);
+//         the ball); else the centre of the ankle's child joint (midtarsal or metatarsophalangeal),
+//         but where that lies less than shortest_forefoot of body height ahead of the ankle (a
+//         game model's stub of a foot), human_forefoot ahead in the same direction along the
+//         ground, and at least human_ankle_height below it: a walk rolls over a forefoot of a
+//         human's proportions, or slides;
 //   heel: on the sole (the ball's height), behind the ankle by heel_behind_ankle times the ankle's
 //         distance to the ball along the ground, in line with the ankle. For a human foot the ankle
 //         lies some 14 cm behind the ball and the back of the heel 5 cm behind the ankle.
@@ -35,6 +39,9 @@ namespace strider::motion {
 
 inline constexpr double heel_behind_ankle = 0.35;  // of the ankle-to-ball distance along the ground
 inline constexpr double ball_toward_tip = 0.7;     // of the ankle-to-toe-tip distance along the ground
+inline constexpr double shortest_forefoot = 0.06;  // of body height: a shorter derived forefoot is a stub
+inline constexpr double human_forefoot = 0.08;     // of body height: ankle to metatarsal heads (14 of 175 cm)
+inline constexpr double human_ankle_height = 0.04; // of body height: the ankle's centre above the sole (7 of 175 cm)
 
 enum class FootSide { left, right };
 
