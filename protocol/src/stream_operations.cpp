@@ -1,6 +1,8 @@
 // gait.stream, stream.update and stream.stop: streams of walking frames, kept by the connection.
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -25,6 +27,13 @@ std::uint64_t whole_number_of(const Field& field, double least) {
     field.reject(joined("expected a whole number from ", Json(least).dump(), " to 2^53"));
   }
   return static_cast<std::uint64_t>(value);
+}
+
+// The stream a request names: not_found for a number no stream has (above 2^32 - 1 none has).
+std::uint32_t stream_id_of(const Field& field) {
+  const std::uint64_t id = whole_number_of(field, 0.0);
+  if (id > std::numeric_limits<std::uint32_t>::max()) field.not_found(joined("no stream ", std::to_string(id), " on this connection"));
+  return static_cast<std::uint32_t>(id);
 }
 
 StreamHost& host_of(Context& context) {
@@ -181,7 +190,7 @@ Json gait_stream(const Field& request, Context& context) {
 Json stream_update(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"stream", "gait", "character"});
   const Field stream = fields.required("stream");
-  const auto id = static_cast<std::uint32_t>(whole_number_of(stream, 0.0));
+  const std::uint32_t id = stream_id_of(stream);
   const auto running = host_of(context).find(id);
   if (!running) stream.not_found(joined("no stream ", std::to_string(id), " on this connection"));
   std::vector<WalkStream::Character>& characters = running->stream->characters();
@@ -247,7 +256,7 @@ Json stream_update(const Field& request, Context& context) {
 Json stream_stop(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"stream"});
   const Field stream = fields.required("stream");
-  const auto id = static_cast<std::uint32_t>(whole_number_of(stream, 0.0));
+  const std::uint32_t id = stream_id_of(stream);
   const auto totals = host_of(context).stop(id);
   if (!totals) stream.not_found(joined("no stream ", std::to_string(id), " on this connection"));
   return totals_json(id, *totals);

@@ -75,7 +75,7 @@ double time_of(const Field& field, const Limits& limits) {
 double fps_of(const Object& fields, const Limits& limits) {
   const Field field = fields.required("fps");
   const double fps = field.number();
-  if (!(fps > 0.0)) field.reject("expected frames per second above 0");
+  if (!(fps >= min_fps)) field.reject(joined("expected frames per second from ", number_text(min_fps)));
   if (fps > limits.max_fps) {
     fail(ErrorCode::limit_exceeded, joined(number_text(fps), " fps is more than max_fps (", number_text(limits.max_fps), ")"));
   }

@@ -28,6 +28,10 @@ struct WalkSpec {
 double time_of(const Field& field, const Limits& limits);
 
 // The field "fps": above 0, limit_exceeded above max_fps.
+// The least frame rate a request may ask for: a frame every 100 s. Slower, frame times leave the
+// range a stream's clock keeps.
+inline constexpr double min_fps = 0.01;
+
 double fps_of(const Object& fields, const Limits& limits);
 
 // A "gait" object's parameters resolved for a humanoid of `body_height`; bad_request naming `field`.

@@ -269,6 +269,14 @@ TEST_CASE("stream.update and stream.stop name a running stream; a failed update 
             .at("field") == "$.character");
   CHECK(host.frame(7, 300) == before);
 
+  // A number past 32 bits is no stream, not the stream it would be cut to.
+  const json wrapped = error_of(service, host, {{"op", "stream.stop"}, {"stream", 7 + 4294967296.0}});
+  CHECK(wrapped.at("code") == "not_found");
+  CHECK(wrapped.at("field") == "$.stream");
+  CHECK(error_of(service, host, {{"op", "stream.update"}, {"stream", 7 + 4294967296.0}, {"gait", json::object()}})
+            .at("code") == "not_found");
+  CHECK(host.streams.size() == 1);
+
   host.next_frame[7] = 12;
   const json stopped = result_of(service, host, {{"op", "stream.stop"}, {"stream", 7}});
   CHECK(stopped.at("stream") == 7);
@@ -299,6 +307,17 @@ TEST_CASE("gait.stream refuses bad characters, rates and encodings, and streams 
   json request = stream_request();
   request["fps"] = 1000;
   CHECK(refused(request).at("code") == "limit_exceeded");
+  // Rates whose frame times would leave the stream clock's range: below a frame every 100 s.
+  for (double slow : {0.0099, 1e-12, 5e-324}) {
+    request["fps"] = slow;
+    const json too_slow = refused(request);
+    CHECK(too_slow.at("code") == "bad_request");
+    CHECK(too_slow.at("field") == "$.fps");
+  }
+  CHECK(host.streams.empty());
+  request["fps"] = 0.01;
+  CHECK(result_of(service, host, request).at("fps") == 0.01);
+  host.streams.clear();
   request["fps"] = 60;
   request["encoding"] = "xml";
   CHECK(refused(request).at("field") == "$.encoding");
