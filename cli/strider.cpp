@@ -674,12 +674,10 @@ std::optional<Clip> load_clip(const std::string& path, const FileFrame& frame, s
     return std::nullopt;
   }
   BvhClipFrames& frames = capture.value().frames;
-  if (first >= frames.rotations.size()) {
-    throw UsageError{"--first-frame: the file has " + std::to_string(frames.rotations.size()) + " frames"};
+  if (first >= frames.frame_count()) {
+    throw UsageError{"--first-frame: the file has " + std::to_string(frames.frame_count()) + " frames"};
   }
-  frames.rotations.erase(frames.rotations.begin(), frames.rotations.begin() + static_cast<std::ptrdiff_t>(first));
-  frames.root_translations.erase(frames.root_translations.begin(),
-                                 frames.root_translations.begin() + static_cast<std::ptrdiff_t>(first));
+  frames.start_at(first);
   auto skeleton = Skeleton::build(capture.value().humanoid);
   if (!skeleton) {
     std::cerr << "strider: " << skeleton.error().message << "\n";
@@ -708,33 +706,23 @@ int run_clip(const Arguments& args) {
     throw UsageError{"--from, --to: expected 0 <= from <= to, at most " + std::to_string(max_motion_seconds) + " s apart"};
   }
   SharedSkeleton target = clip->shared_skeleton();
-  std::optional<Retarget> retarget;
   for (const auto& [name, value] : args.options) {
     if (name != "--onto") continue;
     Arguments onto;
     if (value != "little") onto.file = value;
     const auto skeleton = load(onto);
     if (!skeleton) return 1;
-    auto built = Retarget::build(clip->shared_skeleton(), *skeleton, clip->frame(0));
-    if (!built) {
-      std::cerr << "strider: cannot retarget the clip onto " << value << ": " << built.error() << "\n";
-      return 1;
-    }
     target = *skeleton;
-    retarget.emplace(std::move(built).value());
+  }
+  auto player = ClipPlayer::build(std::make_shared<const Clip>(*clip), target);
+  if (!player) {
+    std::cerr << "strider: cannot retarget the clip onto " << target->name() << ": " << player.error() << "\n";
+    return 1;
   }
   const bool loop = args.has("--loop");
-  Pose source(clip->skeleton());
   std::vector<Pose> frames;
   for (std::size_t i = 0; static_cast<double>(i) / fps <= to - from + 1e-9; ++i) {
-    const double time = from + static_cast<double>(i) / fps;
-    Pose& pose = frames.emplace_back(*target);
-    if (!retarget) {
-      clip->sample(time, loop, pose);
-      continue;
-    }
-    clip->sample(time, loop, source);
-    retarget->apply(source, pose);
+    player.value().sample(from + static_cast<double>(i) / fps, loop, frames.emplace_back(*target));
   }
   const nlohmann::ordered_json header = {{"humanoid", target->name()}, {"fps", fps}, {"duration", clip->duration()}};
   return write_frames(*target, frames, fps, output, header, "clip");

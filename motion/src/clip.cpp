@@ -20,49 +20,6 @@ namespace {
 
 // ---- BVH files as humanoids ----
 
-// The file frame as a signed axis permutation: humanoid axis k (x left, y up, z forward) is
-// sign[k] times file axis file_axis[k].
-struct FileAxes {
-  std::array<int, 3> file_axis{};
-  std::array<double, 3> sign{};
-  double scale = 1.0;
-
-  glm::dvec3 direction(const glm::dvec3& file) const {
-    glm::dvec3 v;
-    for (int k = 0; k < 3; ++k) v[k] = sign[k] * file[file_axis[k]] + 0.0;  // no -0
-    return v;
-  }
-  glm::dvec3 position(const glm::dvec3& file) const { return direction(file) * scale; }
-  // P R P^-1 for the rotation P: the same turn about the mapped axis.
-  glm::dquat rotation(const glm::dquat& file) const {
-    const glm::dvec3 axis = direction({file.x, file.y, file.z});
-    return {file.w, axis.x, axis.y, axis.z};
-  }
-};
-
-glm::dvec3 unit(SignedAxis axis) {
-  glm::dvec3 v(0.0);
-  v[static_cast<int>(axis) / 2] = static_cast<int>(axis) % 2 == 0 ? 1.0 : -1.0;
-  return v;
-}
-
-FileAxes file_axes(const FileFrame& frame) {
-  const glm::dvec3 up = unit(frame.up);
-  const glm::dvec3 forward = unit(frame.forward);
-  const std::array<glm::dvec3, 3> humanoid_axes = {glm::cross(up, forward), up, forward};
-  FileAxes axes;
-  for (int k = 0; k < 3; ++k) {
-    for (int a = 0; a < 3; ++a) {
-      if (humanoid_axes[k][a] != 0.0) {
-        axes.file_axis[k] = a;
-        axes.sign[k] = humanoid_axes[k][a];
-      }
-    }
-  }
-  axes.scale = frame.scale;
-  return axes;
-}
-
 // CMU / MotionBuilder names and the H-Anim 1.1 joints they are (clip.h says why).
 constexpr std::pair<std::string_view, std::string_view> hanim_names[] = {
     {"Hips", "HumanoidRoot"},
@@ -271,6 +228,12 @@ double lowest_foot_point(const WorldPose& world, const std::optional<Feet>& feet
 
 }  // namespace
 
+void BvhClipFrames::start_at(std::size_t first) {
+  const auto dropped = static_cast<std::ptrdiff_t>(first);
+  rotations.erase(rotations.begin(), rotations.begin() + dropped);
+  root_translations.erase(root_translations.begin(), root_translations.begin() + dropped);
+}
+
 Result<BvhHumanoid, ModelError> humanoid_from_bvh(const BvhAnimation& animation, std::string_view source,
                                                   const FileFrame& frame) {
   const std::string label(source.empty() ? std::string_view("<input>") : source);
@@ -286,7 +249,7 @@ Result<BvhHumanoid, ModelError> humanoid_from_bvh(const BvhAnimation& animation,
                                                            "\" has position channels; only the root may move"};
     }
   }
-  const FileAxes axes = file_axes(frame);
+  const FileAxes axes = FileAxes::of(frame);
   BvhHumanoid result;
   result.humanoid.name = std::filesystem::path(label).stem().string();
   result.humanoid.source = label;
@@ -481,6 +444,22 @@ void Retarget::apply(const Pose& source_pose, Pose& target_pose) const {
     for (std::size_t k = link.down_begin; k < link.down_end; ++k) rotation = rotation * source_rotations[path_[k]];
     target_pose.local_rotations[j] = rotation * link.alignment;
   }
+}
+
+Result<ClipPlayer, std::string> ClipPlayer::build(std::shared_ptr<const Clip> clip, const SharedSkeleton& target) {
+  ClipPlayer player(std::move(clip));
+  if (&player.clip_->skeleton() == target.get()) return player;
+  auto retarget = Retarget::build(player.clip_->shared_skeleton(), target, player.clip_->frame(0));
+  if (!retarget) return retarget.error();
+  player.retarget_.emplace(std::move(retarget).value());
+  player.source_pose_.emplace(player.clip_->skeleton());
+  return player;
+}
+
+void ClipPlayer::sample(double time, bool loop, Pose& pose) {
+  if (!retarget_) return clip_->sample(time, loop, pose);
+  clip_->sample(time, loop, *source_pose_);
+  retarget_->apply(*source_pose_, pose);
 }
 
 }  // namespace strider::motion

@@ -113,17 +113,11 @@ struct Placement {
   Placement of(const Placement& inner) const { return {linear * inner.linear, linear * inner.offset + offset}; }
 };
 
-glm::dvec3 axis_vector(SignedAxis axis) {
-  glm::dvec3 v(0.0);
-  v[static_cast<int>(axis) / 2] = static_cast<int>(axis) % 2 == 0 ? 1.0 : -1.0;
-  return v;
-}
-
 // The file frame as a placement: humanoid coordinate k is the scene vector along the humanoid's
 // axis k (left = up x forward, up, forward), times the scale.
 Placement file_placement(const FileFrame& frame) {
-  const glm::dvec3 up = axis_vector(frame.up);
-  const glm::dvec3 forward = axis_vector(frame.forward);
+  const glm::dvec3 up = unit_vector(frame.up);
+  const glm::dvec3 forward = unit_vector(frame.forward);
   return {glm::transpose(glm::dmat3(glm::cross(up, forward), up, forward)) * frame.scale, glm::dvec3(0.0)};
 }
 

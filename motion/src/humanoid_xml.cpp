@@ -18,58 +18,19 @@ namespace {
 using tinyxml2::XMLElement;
 using tinyxml2::XMLNode;
 
-// The humanoid frame's axes as file axes: index 0 = humanoid X (left), 1 = Y (up), 2 = Z (forward).
-struct AxisMap {
-  std::array<int, 3> file_axis;  // which file axis carries humanoid axis k
-  std::array<double, 3> sign;    // +1 or -1
-  double scale;
-};
-
-glm::dvec3 unit(SignedAxis axis) {
-  glm::dvec3 v(0.0);
-  const int index = static_cast<int>(axis) / 2;
-  v[index] = static_cast<int>(axis) % 2 == 0 ? 1.0 : -1.0;
-  return v;
-}
-
-AxisMap axis_map(const FileFrame& frame) {
-  const glm::dvec3 up = unit(frame.up);
-  const glm::dvec3 forward = unit(frame.forward);
-  const std::array<glm::dvec3, 3> humanoid_axes = {glm::cross(up, forward), up, forward};
-  AxisMap map{};
-  for (int k = 0; k < 3; ++k) {
-    for (int a = 0; a < 3; ++a) {
-      if (humanoid_axes[k][a] != 0.0) {
-        map.file_axis[k] = a;
-        map.sign[k] = humanoid_axes[k][a];
-      }
-    }
-  }
-  map.scale = frame.scale;
-  return map;
-}
-
-glm::dvec3 to_humanoid(const AxisMap& map, const std::array<double, 3>& file) {
-  glm::dvec3 v;
-  for (int k = 0; k < 3; ++k) v[k] = map.sign[k] * file[map.file_axis[k]] * map.scale + 0.0;  // no -0
-  return v;
-}
-
-std::array<double, 3> to_file(const AxisMap& map, const glm::dvec3& humanoid) {
-  std::array<double, 3> file{};
-  for (int k = 0; k < 3; ++k) file[map.file_axis[k]] = map.sign[k] * humanoid[k] / map.scale;
-  return file;
+glm::dvec3 to_humanoid(const FileAxes& axes, const std::array<double, 3>& file) {
+  return axes.position({file[0], file[1], file[2]});
 }
 
 // A rotation range about file axis `file_axis`, as a range about the matching humanoid axis.
-void set_file_limit(const AxisMap& map, int file_axis, AngleRange range, JointLimits& limits) {
+void set_file_limit(const FileAxes& map, int file_axis, AngleRange range, JointLimits& limits) {
   for (int k = 0; k < 3; ++k) {
     if (map.file_axis[k] != file_axis) continue;
     limits.per_axis[k] = map.sign[k] > 0 ? range : AngleRange{0.0 - range.upper, 0.0 - range.lower};
   }
 }
 
-std::optional<AngleRange> file_limit(const AxisMap& map, int file_axis, const JointLimits& limits) {
+std::optional<AngleRange> file_limit(const FileAxes& map, int file_axis, const JointLimits& limits) {
   for (int k = 0; k < 3; ++k) {
     if (map.file_axis[k] != file_axis || !limits.per_axis[k]) continue;
     const AngleRange& range = *limits.per_axis[k];
@@ -82,7 +43,7 @@ std::string quoted(std::string_view text) { return std::string("\"").append(text
 
 class Reader {
  public:
-  Reader(std::string_view source, const FileFrame& frame) : source_(source), map_(axis_map(frame)) {}
+  Reader(std::string_view source, const FileFrame& frame) : source_(source), map_(FileAxes::of(frame)) {}
 
   std::optional<ModelError> read_humanoid(const XMLElement& element, RawHumanoid& out) {
     out.source = source_;
@@ -335,7 +296,7 @@ class Reader {
   }
 
   std::string source_;
-  AxisMap map_;
+  FileAxes map_;
   std::set<std::string, std::less<>> seen_header_;  // author, name, center: at most once each
 };
 
@@ -356,7 +317,7 @@ std::string format_numbers(std::initializer_list<double> values) {
 
 class Writer {
  public:
-  explicit Writer(const FileFrame& frame) : map_(axis_map(frame)) {}
+  explicit Writer(const FileFrame& frame) : map_(FileAxes::of(frame)) {}
 
   void write_joint(const RawJoint& joint, tinyxml2::XMLDocument& document, XMLNode& parent) const {
     XMLElement* element = document.NewElement("Joint");
@@ -385,12 +346,12 @@ class Writer {
   }
 
   std::string centre_text(const glm::dvec3& centre) const {
-    const auto file = to_file(map_, centre);
+    const glm::dvec3 file = map_.file_position(centre);
     return format_numbers({file[0], file[1], file[2]});
   }
 
  private:
-  AxisMap map_;
+  FileAxes map_;
 };
 
 ModelError too_large(const std::string& label, std::uintmax_t size) {
@@ -411,8 +372,49 @@ bool parse_signed_axis(std::string_view text, SignedAxis& axis) {
   return true;
 }
 
+glm::dvec3 unit_vector(SignedAxis axis) {
+  glm::dvec3 v(0.0);
+  v[static_cast<int>(axis) / 2] = static_cast<int>(axis) % 2 == 0 ? 1.0 : -1.0;
+  return v;
+}
+
+FileAxes FileAxes::of(const FileFrame& frame) {
+  const glm::dvec3 up = unit_vector(frame.up);
+  const glm::dvec3 forward = unit_vector(frame.forward);
+  const std::array<glm::dvec3, 3> humanoid_axes = {glm::cross(up, forward), up, forward};
+  FileAxes axes;
+  for (int k = 0; k < 3; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      if (humanoid_axes[k][a] != 0.0) {
+        axes.file_axis[k] = a;
+        axes.sign[k] = humanoid_axes[k][a];
+      }
+    }
+  }
+  axes.scale = frame.scale;
+  return axes;
+}
+
+glm::dvec3 FileAxes::direction(const glm::dvec3& file) const {
+  glm::dvec3 v;
+  for (int k = 0; k < 3; ++k) v[k] = sign[k] * file[file_axis[k]] + 0.0;  // + 0.0: no -0
+  return v;
+}
+
+glm::dvec3 FileAxes::file_position(const glm::dvec3& humanoid) const {
+  glm::dvec3 file;
+  for (int k = 0; k < 3; ++k) file[file_axis[k]] = sign[k] * humanoid[k] / scale;
+  return file;
+}
+
+glm::dquat FileAxes::rotation(const glm::dquat& file) const {
+  const glm::dvec3 axis = direction({file.x, file.y, file.z});
+  return {file.w, axis.x, axis.y, axis.z};
+}
+
 bool is_valid(const FileFrame& frame) {
-  return glm::dot(unit(frame.up), unit(frame.forward)) == 0.0 && std::isfinite(frame.scale) && frame.scale > 0.0;
+  return glm::dot(unit_vector(frame.up), unit_vector(frame.forward)) == 0.0 && std::isfinite(frame.scale) &&
+         frame.scale > 0.0;
 }
 
 Result<RawHumanoid, ModelError> read_humanoid_xml(std::string_view text, std::string_view source,

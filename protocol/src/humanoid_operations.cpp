@@ -243,12 +243,10 @@ LoadedHumanoid bvh_humanoid_of(std::string_view text, std::string_view source, c
   motion::BvhClipFrames& frames = humanoid.value().frames;
   if (const auto first = fields.optional("first_frame")) {
     const double index = first->number();
-    if (!(index >= 0 && index < static_cast<double>(frames.rotations.size()) && index == std::floor(index))) {
-      first->reject(joined("expected a frame index from 0 to ", std::to_string(frames.rotations.size() - 1)));
+    if (!(index >= 0 && index < static_cast<double>(frames.frame_count()) && index == std::floor(index))) {
+      first->reject(joined("expected a frame index from 0 to ", std::to_string(frames.frame_count() - 1)));
     }
-    const auto dropped = static_cast<std::ptrdiff_t>(index);
-    frames.rotations.erase(frames.rotations.begin(), frames.rotations.begin() + dropped);
-    frames.root_translations.erase(frames.root_translations.begin(), frames.root_translations.begin() + dropped);
+    frames.start_at(static_cast<std::size_t>(index));
   }
   auto skeleton = Skeleton::build(humanoid.value().humanoid);
   if (!skeleton) field.reject(skeleton.error().message);

@@ -56,13 +56,14 @@ Times times_of(const Object& fields, double from, double span, const Limits& lim
   return {from, fps, static_cast<std::size_t>(frames)};
 }
 
-// A walk's times, from its fields "from", "to" and "fps".
-Times walk_times_of(const Object& fields, const Limits& limits) {
+// The times from the fields "from" (default 0) to "to" at "fps"; "to" is required where it has no
+// default (a walk), and defaults to the end where there is one (a clip).
+Times span_times_of(const Object& fields, const Limits& limits, std::optional<double> default_to = std::nullopt) {
   const auto from_field = fields.optional("from");
   const double from = from_field ? time_of(*from_field, limits) : 0.0;
-  const Field to_field = fields.required("to");
-  const double to = time_of(to_field, limits);
-  if (!(to >= from)) to_field.reject("expected a time no earlier than \"from\"");
+  const auto to_field = default_to ? fields.optional("to") : fields.required("to");
+  const double to = to_field ? time_of(*to_field, limits) : *default_to;
+  if (!(to >= from)) fields.required("to").reject("expected a time no earlier than \"from\"");
   return times_of(fields, from, to - from, limits);
 }
 
@@ -134,7 +135,7 @@ ExportFrames export_frames_of(const Object& fields, const SharedSkeleton& skelet
     const Times times = times_of(fields, 0.0, motion.duration(), limits);
     return {poses_of(motion, times), times.fps, "motion"};
   }
-  const Times times = walk_times_of(fields, limits);
+  const Times times = span_times_of(fields, limits);
   return {poses_of(walk_of(skeleton, walk_spec_of(fields, *skeleton, limits), "$.gait"), times), times.fps, "walk"};
 }
 
@@ -153,7 +154,7 @@ Json gait_sample(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"humanoid", "gait", "from", "to", "fps", "from_standing", "stop_after",
                                                    "path", "changes", "positions"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
-  const Times times = walk_times_of(fields, context.options.limits);
+  const Times times = span_times_of(fields, context.options.limits);
   const bool with_positions = fields.boolean_or("positions", false);
   const Walk walk = walk_of(skeleton, walk_spec_of(fields, *skeleton, context.options.limits), "$.gait");
   std::vector<Pose> poses;
@@ -171,15 +172,9 @@ Json gait_sample(const Field& request, Context& context) {
 Json clip_sample(const Object& fields, const SharedSkeleton& skeleton, Context& context) {
   fields.forbid({"motion"}, "cannot come with \"clip\": give one of them");
   const Field clip_field = fields.required("clip");
-  ClipPlayer player(clip_of(clip_field, context.humanoids), skeleton, clip_field);
-  const Limits& limits = context.options.limits;
+  motion::ClipPlayer player = player_of(clip_of(clip_field, context.humanoids), skeleton, clip_field);
   const bool loop = fields.boolean_or("loop", false);
-  const auto from_field = fields.optional("from");
-  const double from = from_field ? time_of(*from_field, limits) : 0.0;
-  const auto to_field = fields.optional("to");
-  const double to = to_field ? time_of(*to_field, limits) : player.clip().duration();
-  if (!(to >= from)) fields.required("to").reject("expected a time no earlier than \"from\"");
-  const Times times = times_of(fields, from, to - from, limits);
+  const Times times = span_times_of(fields, context.options.limits, player.clip().duration());
   std::vector<Pose> poses;
   poses.reserve(times.count);
   for (std::size_t frame = 0; frame < times.count; ++frame) player.sample(times.at(frame), loop, poses.emplace_back(*skeleton));

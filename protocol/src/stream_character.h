@@ -33,7 +33,7 @@ struct WalkStream::Character {
 
   // A character playing a clip, looped; `clip_feet` are its humanoid's, for the contact points.
   Character(std::string humanoid_name, motion::GroundPlacement where, std::string key, std::string clip_name,
-            ClipPlayer player, motion::SharedSkeleton humanoid_skeleton, std::array<motion::FootPoints, 2> clip_feet)
+            motion::ClipPlayer player, motion::SharedSkeleton humanoid_skeleton, std::array<motion::FootPoints, 2> clip_feet)
       : humanoid(std::move(humanoid_name)),
         placement(where),
         walk_key(std::move(key)),
@@ -58,7 +58,7 @@ struct WalkStream::Character {
   WalkSpec spec;         // a walking character's: the walk is built from it, gait changes and all
   std::optional<motion::Walk> walk;  // a walking character's
   std::string clip_humanoid;         // a clip character's: the humanoid whose clip it plays
-  std::optional<ClipPlayer> clip;    // a clip character's
+  std::optional<motion::ClipPlayer> clip;    // a clip character's
   motion::SharedSkeleton skeleton;
   std::array<motion::FootPoints, 2> feet;
   motion::Pose sampled;  // the walk's or clip's pose, before it is placed

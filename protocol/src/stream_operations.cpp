@@ -79,7 +79,7 @@ std::string walk_key_of(const Field& character) {
 // A character playing the clip `clip` names, looped, on its own humanoid or retargeted.
 WalkStream::Character clip_character(const Object& fields, const Field& clip, const motion::SharedSkeleton& skeleton,
                                      std::string key, const motion::GroundPlacement& placement, Context& context) {
-  ClipPlayer player(clip_of(clip, context.humanoids), skeleton, clip);
+  motion::ClipPlayer player = player_of(clip_of(clip, context.humanoids), skeleton, clip);
   std::array<motion::FootPoints, 2> feet{};
   for (motion::FootSide side : {motion::FootSide::left, motion::FootSide::right}) {
     auto foot = motion::foot_points(*skeleton, side);

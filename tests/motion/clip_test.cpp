@@ -78,17 +78,11 @@ int joint(const Skeleton& skeleton, std::string_view name) {
 }
 
 
-glm::dvec3 axis_of(SignedAxis axis) {
-  glm::dvec3 v(0.0);
-  v[static_cast<int>(axis) / 2] = static_cast<int>(axis) % 2 == 0 ? 1.0 : -1.0;
-  return v;
-}
-
 // A file point in the humanoid frame: its components along the humanoid's left (up x forward), up
 // and forward, in model units.
 glm::dvec3 in_humanoid_frame(const FileFrame& frame, const glm::dvec3& file) {
-  const glm::dvec3 up_axis = axis_of(frame.up);
-  const glm::dvec3 forward = axis_of(frame.forward);
+  const glm::dvec3 up_axis = unit_vector(frame.up);
+  const glm::dvec3 forward = unit_vector(frame.forward);
   return frame.scale * glm::dvec3(glm::dot(glm::cross(up_axis, forward), file), glm::dot(up_axis, file), glm::dot(forward, file));
 }
 

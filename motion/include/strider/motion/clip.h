@@ -76,9 +76,11 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
@@ -99,6 +101,10 @@ struct BvhClipFrames {
   double frame_time = 0.0;                         // seconds
   std::vector<glm::dvec3> root_translations;       // per frame: root position - rest centre, humanoid frame, model units
   std::vector<std::vector<glm::dquat>> rotations;  // per frame, per joint in RawHumanoid depth-first order: local rotations
+
+  std::size_t frame_count() const { return rotations.size(); }
+  // Drops the frames before `first` (< frame_count()), as for a capture's reference pose.
+  void start_at(std::size_t first);
 };
 
 struct BvhHumanoid {
@@ -196,6 +202,25 @@ class Retarget {
   std::vector<int> path_;
   double ratio_ = 1.0;
   double height_offset_ = 0.0;
+};
+
+// A clip played on a humanoid: as it is on its own humanoid, else retargeted onto the other (the
+// clip's first frame the retarget's reference pose). Holds the clip's own pose as a workspace, so
+// one player serves one caller at a time; sample allocates nothing.
+class ClipPlayer {
+ public:
+  static Result<ClipPlayer, std::string> build(std::shared_ptr<const Clip> clip, const SharedSkeleton& target);
+
+  const Clip& clip() const { return *clip_; }
+  // The pose at `time` seconds (Clip::sample's rules) on the target humanoid, into `pose`.
+  void sample(double time, bool loop, Pose& pose);
+
+ private:
+  explicit ClipPlayer(std::shared_ptr<const Clip> clip) : clip_(std::move(clip)) {}
+
+  std::shared_ptr<const Clip> clip_;
+  std::optional<Retarget> retarget_;
+  std::optional<Pose> source_pose_;  // the clip's own pose, before it is retargeted
 };
 
 }  // namespace strider::motion

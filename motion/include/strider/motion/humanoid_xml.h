@@ -12,9 +12,13 @@
 // Joint and site centres are absolute rest positions. Limits are radians about the file's axes.
 // The file may use another frame than the humanoid frame of skeleton.h; FileFrame says which.
 
+#include <array>
 #include <cstddef>
 #include <string>
 #include <string_view>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
 
 #include "strider/motion/model_error.h"
 #include "strider/motion/raw_humanoid.h"
@@ -39,6 +43,25 @@ struct FileFrame {
   static FileFrame hanim() { return {}; }
   // The Little humanoid's file frame: -z up, +x forward (so its left is -y).
   static FileFrame little() { return {SignedAxis::minus_z, SignedAxis::plus_x, 1.0}; }
+};
+
+// A signed axis as a unit vector of the file's coordinates.
+glm::dvec3 unit_vector(SignedAxis axis);
+
+// A file frame as a signed axis permutation and a scale: humanoid axis k (x left, y up, z forward)
+// is sign[k] times file axis file_axis[k], lengths times scale. The permutation is a rotation P
+// (the file frame is right-handed), so a file rotation R is P R P^-1 in the humanoid frame.
+struct FileAxes {
+  std::array<int, 3> file_axis{};
+  std::array<double, 3> sign{};
+  double scale = 1.0;
+
+  static FileAxes of(const FileFrame& frame);
+  glm::dvec3 direction(const glm::dvec3& file) const;  // not scaled; never -0
+  glm::dvec3 position(const glm::dvec3& file) const { return direction(file) * scale; }
+  glm::dvec3 file_position(const glm::dvec3& humanoid) const;  // position's inverse
+  // P R P^-1: the quaternion (w, v) becomes (w, P v), the same turn about the mapped axis.
+  glm::dquat rotation(const glm::dquat& file) const;
 };
 
 // Parses "+x", "-z", "y" (= "+y"); false when `text` is none of these.
