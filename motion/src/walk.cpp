@@ -125,6 +125,11 @@ auto rate_after(F f, double x, double h) {
   return (-3.0 * f(x) + 4.0 * f(x + h) - f(x + 2.0 * h)) / (2.0 * h);
 }
 
+template <class Held>
+std::size_t memory_of(const std::optional<Held>& held) {
+  return held ? held->memory_bytes() : 0;
+}
+
 }  // namespace
 
 Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGait& gait,
@@ -635,6 +640,21 @@ std::optional<double> Walk::stop_time() const {
   if (!following_.empty()) return following_.front().stop_time();
   if (!ends_.stop_after) return std::nullopt;
   return stop_begin_ + stop_duration_;
+}
+
+std::size_t Walk::memory_bytes() const {
+  const auto swing_bytes = [](const Swing& swing) {
+    return memory_of(swing.path) + memory_of(swing.distance) + memory_of(swing.ankle);
+  };
+  std::size_t bytes = memory_of(ground_path_) + swing_bytes(start_swing_) + swing_bytes(stop_swing_) +
+                      swing_bytes(hand_over_swing_);
+  for (int side : {left, right}) {
+    bytes += memory_of(legs_[side]) + memory_of(strides_[side].knee) + memory_of(strides_[side].pitch) +
+             swing_bytes(strides_[side].swing);
+  }
+  bytes += following_.capacity() * sizeof(Walk);
+  for (const Walk& next : following_) bytes += next.memory_bytes();
+  return bytes;
 }
 
 // Steady time runs as if this gait's walk had always been under way, its left heel striking at 0.

@@ -6,7 +6,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <string_view>
+#include <vector>
 #include <unordered_map>
 
 #include "stream_character.h"
@@ -115,7 +117,31 @@ char* put_rotation(char* at, const glm::dquat& q) {
   return at + rotation_bytes;
 }
 
+// What a string holds beyond the characters kept in the object itself.
+std::size_t memory_of(const std::string& text) {
+  static const std::size_t in_place = std::string().capacity();
+  return text.capacity() > in_place ? text.capacity() + 1 : 0;
+}
+
+template <class Element>
+std::size_t memory_of(const std::vector<Element>& elements) {
+  return elements.capacity() * sizeof(Element);
+}
+
 }  // namespace
+
+std::size_t WalkStream::Character::memory_bytes() const {
+  std::size_t bytes = memory_of(humanoid) + memory_of(walk_key) + memory_of(clip_humanoid) + memory_of(encoded_rotations);
+  bytes += memory_of(spec.changes) + (spec.path ? spec.path->memory_bytes() : 0) + (walk ? walk->memory_bytes() : 0);
+  bytes += memory_of(sampled.local_rotations) + memory_of(pose.local_rotations);
+  return bytes + memory_of(world.positions) + memory_of(world.orientations);
+}
+
+std::size_t WalkStream::memory_bytes() const {
+  std::size_t bytes = memory_of(characters_) + memory_of(sample_source_);
+  for (const Character& character : characters_) bytes += character.memory_bytes();
+  return bytes + (encoding_ == FrameEncoding::json ? json_bound_ : binary_size_);
+}
 
 WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, FrameEncoding encoding, bool positions)
     : characters_(std::move(characters)), timing_(timing), encoding_(encoding), positions_(positions) {

@@ -52,6 +52,9 @@ struct WalkStream::Character {
     clip->sample(time, true, sampled);
   }
 
+  // The heap bytes the character holds, as WalkStream::memory_bytes counts them.
+  std::size_t memory_bytes() const;
+
   std::string humanoid;
   motion::GroundPlacement placement;  // where the walk or clip is put
   std::string walk_key;  // the same for characters of the same walk or clip, which is sampled once for them

@@ -607,3 +607,22 @@ TEST_CASE("a trailing leg short of its foot keeps its knee continuous through to
   }
   CHECK(least_knee > 1.4 * degree);
 }
+
+TEST_CASE("a walk's memory grows by about one walk per gait change", "[walk][memory]") {
+  const SharedSkeleton skeleton = little_humanoid();
+  const ResolvedGait gait = gait_for(*skeleton);
+  const std::size_t heap = walk_of(skeleton, gait).memory_bytes();
+  CHECK(heap > 1000);  // curves of strides and swings, limb chains
+  const std::size_t one = sizeof(Walk) + heap;
+  GaitParameters faster;
+  faster.step_frequency = 130.0;
+  std::vector<GaitChange> changes;
+  for (int i = 0; i < 4; ++i) changes.push_back({2.0 + 2.0 * i, gait_for(*skeleton, faster)});
+  auto changed = Walk::build(skeleton, gait, std::nullopt, {}, changes);
+  REQUIRE(changed.ok());
+  // Each change holds the next gait's walk (the object and its heap) and the swing of the step it
+  // takes over in.
+  const double ratio = static_cast<double>(sizeof(Walk) + changed.value().memory_bytes()) / static_cast<double>(one);
+  CHECK(ratio > 4.5);
+  CHECK(ratio < 6.5);
+}

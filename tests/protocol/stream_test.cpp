@@ -254,6 +254,31 @@ TEST_CASE("stream.update changes the gait from the next frame on, without a jump
   }
 }
 
+// memory_bytes counts each character's own walk (its curves, and the walks of its gait changes),
+// its walk spec, poses and encoded rotations, and one frame; not the shared skeletons.
+TEST_CASE("a stream's memory is about one walk's per character, and grows with its gait changes", "[protocol][stream][memory]") {
+  Service service;
+  Host host;
+  result_of(service, host, stream_request());
+  const std::size_t one = host.streams.at(7)->memory_bytes();
+  CHECK(one > 1000);
+  constexpr int count = 8;
+  json distinct = json::array();
+  for (int i = 0; i < count; ++i) distinct.push_back({{"humanoid", "Little"}, {"gait", {{"step_frequency", 90 + 5 * i}}}});
+  result_of(service, host, stream_request(distinct));
+  const double ratio = static_cast<double>(host.streams.at(8)->memory_bytes()) / static_cast<double>(one);
+  CHECK(ratio > 0.8 * count);
+  CHECK(ratio < 1.2 * count);
+
+  for (int i = 0; i < 4; ++i) {
+    host.next_frame[7] = 120 * (i + 1);
+    result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"step_frequency", 120 - 5 * i}}}});
+  }
+  const double changed = static_cast<double>(host.streams.at(7)->memory_bytes()) / static_cast<double>(one);
+  CHECK(changed > 4.0);
+  CHECK(changed < 6.5);
+}
+
 TEST_CASE("stream.update and stream.stop name a running stream; a failed update changes nothing", "[protocol][stream]") {
   Service service;
   Host host;

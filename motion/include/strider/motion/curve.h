@@ -123,6 +123,12 @@ class Curve {
   // (thesis fig. 4.5). One point is the start; none, nothing.
   void sample_equally(std::span<Point> out) const;
 
+  // The heap bytes the curve holds: its pieces and arc-length tables, not the object itself.
+  std::size_t memory_bytes() const {
+    return pieces_.capacity() * sizeof(pieces_[0]) + arc_table_.capacity() * sizeof(ArcSample) +
+           (knot_lengths_.capacity() + final_newton_steps_.capacity()) * sizeof(double);
+  }
+
  private:
   struct ArcSample {  // where a table interval starts
     std::size_t piece = 0;

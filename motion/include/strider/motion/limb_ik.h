@@ -183,6 +183,8 @@ class LimbChain {
   const glm::dvec3& hinge_axis() const { return hinge_axis_; }
   // Longest and shortest root-to-end distances the hinge (within its limits) allows, model units.
   double max_reach() const { return max_reach_; }
+  // The heap bytes the chain holds (its ancestors' indices), not the object nor the shared skeleton.
+  std::size_t memory_bytes() const { return ancestors_.capacity() * sizeof(int); }
   double min_reach() const { return min_reach_; }
   // Root centre to middle centre, and middle centre to end centre, model units.
   double upper_length() const { return glm::length(upper_); }

@@ -43,6 +43,8 @@ class TimedCurve {
   Point derivative(double time) const;  // d/dt; zero outside; at an interior key the leaving piece's
   double start_time() const { return times_.front(); }
   double end_time() const { return times_.back(); }
+  // The heap bytes the curve holds: its keys' times and pieces, not the object itself.
+  std::size_t memory_bytes() const { return times_.capacity() * sizeof(double) + pieces_.capacity() * sizeof(pieces_[0]); }
 
  private:
   TimedCurve(std::vector<double> times, std::vector<detail::CubicPiece<N>> pieces);
@@ -70,6 +72,7 @@ class DistanceCurve {
   double velocity(double time) const { return distance_.derivative(time).x; }  // dS/dt
   double start_time() const { return distance_.start_time(); }
   double end_time() const { return distance_.end_time(); }
+  std::size_t memory_bytes() const { return distance_.memory_bytes(); }  // heap bytes, as TimedCurve's
 
  private:
   explicit DistanceCurve(TimedCurve<1> distance) : distance_(std::move(distance)) {}

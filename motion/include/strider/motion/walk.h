@@ -38,6 +38,7 @@
 // Little's, 18 degrees) the curve has the shape it has from straight, offset by that bend.
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <span>
 #include <string>
@@ -106,6 +107,10 @@ class Walk {
   // same): foot flat, heel-off, and toe-off (the stance time).
   double foot_flat_time() const { return foot_flat_; }
   double heel_off_time() const { return strides_[0].heel_off; }
+
+  // The heap bytes the walk holds: its curves (ground path, strides, swings), its limb chains and
+  // the walks in the gaits of its changes; not the Walk object itself, nor the shared skeleton.
+  std::size_t memory_bytes() const;
 
  private:
   struct Ground {
