@@ -119,6 +119,23 @@ TEST_CASE("walking frames allocate nothing") {
   CHECK(allocations.load() == before);
 }
 
+TEST_CASE("walking frames through gait changes allocate nothing") {
+  const SharedSkeleton little = little_humanoid();
+  const ResolvedGait gait = resolve_gait({}, little->body_height()).value();
+  GaitParameters faster;
+  faster.step_frequency = 130.0;
+  auto walk = Walk::build(little, gait);
+  REQUIRE(walk.ok());
+  for (double time : {1.0, 3.0, 5.0}) {
+    walk = walk.value().with_change({time, resolve_gait(faster, little->body_height()).value()});
+    REQUIRE(walk.ok());
+  }
+  Pose pose(*little);
+  const long before = allocations.load();
+  for (int frame = 0; frame < 480; ++frame) walk.value().sample(frame / 60.0, pose);
+  CHECK(allocations.load() == before);
+}
+
 TEST_CASE("the allocation counter sees allocations") {
   const long before = allocations.load();
   void* p = ::operator new(16);  // a call, not a new-expression, so it cannot be elided

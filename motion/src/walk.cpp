@@ -143,23 +143,71 @@ Result<Walk, std::string> Walk::build(SharedSkeleton skeleton, const ResolvedGai
   if (ends.from_standing) {
     if (auto error = walk.plan_start()) return *error;
   }
-  Walk* current = &walk;
+  walk.changed_.reserve(changes.size());
   for (const GaitChange& change : changes) {
-    const double after = current->changes_from();
-    if (!std::isfinite(change.time) || change.time < after) {
-      return std::string("gait changes must come in order, each after the walk's start and the change before");
-    }
-    auto next = build_steady(skeleton, change.gait, ground_path);
-    if (!next) return "gait change at " + std::to_string(change.time) + " s: " + next.error();
-    if (auto error = current->hand_over(change.time, std::move(next).value())) return *error;
-    current = &current->following_.front();
+    if (auto error = walk.change_gait(change)) return *error;
   }
-  const double after = current->changes_from();
-  if (ends.stop_after) {
-    current->ends_.stop_after = std::max(*ends.stop_after, after);
-    if (auto error = current->plan_stop()) return *error;
+  if (!ends.stop_after) return walk;
+  if (walk.changed_.empty()) {
+    if (auto error = walk.stop_at_or_after(*ends.stop_after)) return *error;
+    return walk;
   }
+  Walk last = *walk.changed_.back();
+  if (auto error = last.stop_at_or_after(*ends.stop_after)) return *error;
+  walk.changed_.back() = std::make_shared<const Walk>(std::move(last));
   return walk;
+}
+
+Result<Walk, std::string> Walk::with_change(const GaitChange& change) const {
+  Walk walk = *this;
+  if (auto error = walk.change_gait(change)) return *error;
+  return walk;
+}
+
+// Appends `change` to the walk's gait changes: its last gait hands over to the new one, which takes
+// the stop over, if the walk has one. The walks of the gaits before stay as they are; the last is
+// copied, not changed, being shared with the walks it was copied from.
+std::optional<std::string> Walk::change_gait(const GaitChange& change) {
+  if (!std::isfinite(change.time) || change.time < changes_from()) {
+    return std::string("gait changes must come in order, each after the walk's start and the change before");
+  }
+  auto built = build_steady(skeleton_, change.gait, ground_path_);
+  if (!built) return "gait change at " + std::to_string(change.time) + " s: " + built.error();
+  Walk next = std::move(built).value();
+  std::optional<Walk> copied;
+  if (!changed_.empty()) copied = *changed_.back();
+  Walk& last = copied ? *copied : *this;
+  // The stop asked for was put off to no earlier than the last change had taken over: asked at or
+  // after that, the stop stays where it was asked for; before, the next gait's change puts it off
+  // further. Either way max(stop_after, the next gait's change) is the stop build would plan.
+  const std::optional<double> stop_after = last.ends_.stop_after;
+  last.forget_stop();
+  if (auto error = last.hand_over(change.time, next)) return *error;
+  if (stop_after) {
+    if (auto error = next.stop_at_or_after(*stop_after)) return *error;
+  }
+  if (copied) changed_.back() = std::make_shared<const Walk>(std::move(*copied));
+  changed_.push_back(std::make_shared<const Walk>(std::move(next)));
+  return std::nullopt;
+}
+
+// Of the last gait's walk: the stop at its first heel strike at or after `asked`, or after its own
+// change has taken over.
+std::optional<std::string> Walk::stop_at_or_after(double asked) {
+  ends_.stop_after = std::max(asked, changes_from());
+  return plan_stop();
+}
+
+// Of a gait's walk that another takes over from: no stop, as build makes it.
+void Walk::forget_stop() {
+  ends_.stop_after.reset();
+  stop_side_ = 0;
+  stop_strike_ = 0.0;
+  stop_begin_ = 0.0;
+  stop_duration_ = 0.0;
+  stop_swing_ = {};
+  stop_lift_off_ = {};
+  stop_beside_ = {};
 }
 
 // One gait's walk, under way at time 0 with its left heel striking.
@@ -415,7 +463,7 @@ std::optional<std::string> Walk::plan_stop() {
 // that follows both gaits run side by side, in step, weighted from this one to the next: the foot
 // that struck rolls as both gaits have it, the other swings from its toe-off in this gait to its
 // strike in the next.
-std::optional<std::string> Walk::hand_over(double time, Walk next) {
+std::optional<std::string> Walk::hand_over(double time, Walk& next) {
   const double asked = std::max(steady_time(time), steady_begin_);
   const double steps = std::ceil(asked / gait_.step_time - 1e-12);
   hand_over_strike_ = steps * gait_.step_time;
@@ -430,25 +478,22 @@ std::optional<std::string> Walk::hand_over(double time, Walk next) {
   const double plant = gait_.velocity * hand_over_strike_ + plant_lead_ - distance_offset_;
   next.distance_offset_ = next.gait_.velocity * hand_over_next_strike_ + next.plant_lead_ - plant;
   hand_over_toe_off_ = gait_.double_support_time / gait_.step_time;
-  following_.clear();
-  following_.push_back(std::move(next));
 
   // The lift-off: the time into the step at which its progress reaches the toe-off.
   double low = 0.0;
   double high = hand_over_duration_;
   for (int i = 0; i < 60; ++i) {
     const double middle = 0.5 * (low + high);
-    (hand_over_progress(middle) < hand_over_toe_off_ ? low : high) = middle;
+    (hand_over_progress(middle, next) < hand_over_toe_off_ ? low : high) = middle;
   }
   const int other = 1 - hand_over_side_;
-  hand_over_lift_off_ = lift_off([this](double since) { return hand_over_body(since); }, other, low,
+  hand_over_lift_off_ = lift_off([this, &next](double since) { return hand_over_body(since, next); }, other, low,
                                  plant_of(other, hand_over_strike_ - gait_.step_time).heading);
-  const Walk& then = following_.front();
+  const Walk& then = next;
   const FootMotion landing = then.strike_at(other, then.steady_begin_);
   const double lift = 0.5 * (strides_[other].swing.lift + then.strides_[other].swing.lift);
   if (auto error = build_swing(hand_over_swing_, hand_over_lift_off_, then.plant_of(other, then.steady_begin_).ankle.y, landing,
                                hand_over_duration_ * (1.0 - hand_over_toe_off_), lift, fastest_at)) {
-    following_.clear();
     return "gait change: " + *error;
   }
   return std::nullopt;
@@ -571,24 +616,23 @@ std::optional<std::string> Walk::fit_swing(int side) {
 
 // How far a gait change's step has come `since` seconds into it, from 0 to 1: Hermite weights that
 // leave at this gait's pace and arrive at the next's.
-double Walk::hand_over_progress(double since) const {
+double Walk::hand_over_progress(double since, const Walk& next) const {
   const double span = hand_over_duration_;
   const double u = std::clamp(since / span, 0.0, 1.0);
   const double h01 = u * u * (3.0 - 2.0 * u);
   const double h10 = u * (1.0 - u) * (1.0 - u);
   const double h11 = u * u * (u - 1.0);
-  return h10 * span / gait_.step_time + h01 + h11 * span / following_.front().gait_.step_time;
+  return h10 * span / gait_.step_time + h01 + h11 * span / next.gait_.step_time;
 }
 
-// The step of a gait change, `since` seconds into it.
-Walk::Body Walk::hand_over_body(double since) const {
-  const Walk& next = following_.front();
+// The step of a gait change to `next`, `since` seconds into it.
+Walk::Body Walk::hand_over_body(double since, const Walk& next) const {
   const double span = hand_over_duration_;
   const double u = std::clamp(since / span, 0.0, 1.0);
   const double h01 = u * u * (3.0 - 2.0 * u);
   const double h10 = u * (1.0 - u) * (1.0 - u);
   const double h11 = u * u * (u - 1.0);
-  const double progress = hand_over_progress(since);
+  const double progress = hand_over_progress(since, next);
   const double this_time = hand_over_strike_ + progress * gait_.step_time;
   const double next_time = hand_over_next_strike_ + progress * next.gait_.step_time;
   const double weight = smoothstep(progress);
@@ -632,14 +676,14 @@ Walk::Body Walk::hand_over_body(double since) const {
 }
 
 double Walk::changes_from() const {
-  if (!following_.empty()) return following_.front().changes_from();
-  return steady_begin_ - steady_shift_;  // the time at which this gait's steady walk begins
+  const Walk& last = last_gait();
+  return last.steady_begin_ - last.steady_shift_;  // the time at which the last gait's steady walk begins
 }
 
 std::optional<double> Walk::stop_time() const {
-  if (!following_.empty()) return following_.front().stop_time();
-  if (!ends_.stop_after) return std::nullopt;
-  return stop_begin_ + stop_duration_;
+  const Walk& last = last_gait();
+  if (!last.ends_.stop_after) return std::nullopt;
+  return last.stop_begin_ + last.stop_duration_;
 }
 
 std::size_t Walk::memory_bytes() const {
@@ -652,8 +696,10 @@ std::size_t Walk::memory_bytes() const {
     bytes += memory_of(legs_[side]) + memory_of(strides_[side].knee) + memory_of(strides_[side].pitch) +
              swing_bytes(strides_[side].swing);
   }
-  bytes += following_.capacity() * sizeof(Walk);
-  for (const Walk& next : following_) bytes += next.memory_bytes();
+  // Each gait's walk is made by make_shared: the object and the shared count, in one allocation.
+  constexpr std::size_t shared_count_bytes = 2 * sizeof(long) + sizeof(void*);
+  bytes += changed_.capacity() * sizeof(changed_[0]);
+  for (const auto& gait : changed_) bytes += sizeof(Walk) + shared_count_bytes + gait->memory_bytes();
   return bytes;
 }
 
@@ -1114,26 +1160,33 @@ Walk::Body Walk::stop_body(double since_stop) const {
 }
 
 void Walk::sample(double time, Pose& pose, FootContacts& contacts) const {
-  if (!following_.empty() && time >= hand_over_begin_) {
-    if (time < hand_over_begin_ + hand_over_duration_) {
-      const Body body = hand_over_body(time - hand_over_begin_);
-      pose_body(body, pose);
-      contacts = body.contacts;
+  // Gait k (0 this walk's, k the walk of change k) walks until its hand-over to gait k + 1 ends:
+  // the first gait whose hand-over has not ended by `time`, or the last.
+  const auto gait = [this](std::size_t k) -> const Walk& { return k == 0 ? *this : *changed_[k - 1]; };
+  std::size_t low = 0;
+  std::size_t high = changed_.size();
+  while (low < high) {
+    const std::size_t middle = low + (high - low) / 2;
+    const Walk& candidate = gait(middle);
+    if (time >= candidate.hand_over_begin_ + candidate.hand_over_duration_) {
+      low = middle + 1;
     } else {
-      following_.front().sample(time, pose, contacts);
+      high = middle;
     }
-    return;
   }
-  Body body;
-  if (ends_.from_standing && time < start_duration_) {
-    body = start_body(time);
-  } else if (ends_.stop_after && time >= stop_begin_) {
-    body = stop_body(time - stop_begin_);
-  } else {
-    body = steady_body(steady_time(time));
-  }
-  pose_body(body, pose);
+  const Walk& walking = gait(low);
+  const bool handing_over = low < changed_.size() && time >= walking.hand_over_begin_;
+  const Body body = handing_over ? walking.hand_over_body(time - walking.hand_over_begin_, *changed_[low])
+                                 : walking.gait_body(time);
+  walking.pose_body(body, pose);
   contacts = body.contacts;
+}
+
+// The body at `time` in this gait's own walk: its start from standing, its steady walk or its stop.
+Walk::Body Walk::gait_body(double time) const {
+  if (ends_.from_standing && time < start_duration_) return start_body(time);
+  if (ends_.stop_after && time >= stop_begin_) return stop_body(time - stop_begin_);
+  return steady_body(steady_time(time));
 }
 
 void Walk::sample(double time, Pose& pose) const {

@@ -626,3 +626,99 @@ TEST_CASE("a walk's memory grows by about one walk per gait change", "[walk][mem
   CHECK(ratio > 4.5);
   CHECK(ratio < 6.5);
 }
+
+namespace {
+
+// How far apart two walks' poses and contacts are over [from, to], sampled at 97 frames/s: the
+// largest difference of a root coordinate or rotation component, and the frames whose contacts differ.
+struct Difference {
+  double largest = 0.0;
+  int contacts = 0;
+};
+
+Difference difference_between(const Walk& a, const Walk& b, double from, double to) {
+  Pose pose_a(a.skeleton());
+  Pose pose_b(b.skeleton());
+  FootContacts contacts_a;
+  FootContacts contacts_b;
+  Difference difference;
+  for (double time = from; time <= to; time += 1.0 / 97.0) {
+    a.sample(time, pose_a, contacts_a);
+    b.sample(time, pose_b, contacts_b);
+    for (int i = 0; i < 3; ++i) {
+      difference.largest = std::max(difference.largest, std::abs(pose_a.root_translation[i] - pose_b.root_translation[i]));
+    }
+    for (std::size_t j = 0; j < pose_a.local_rotations.size(); ++j) {
+      for (int i = 0; i < 4; ++i) {
+        difference.largest = std::max(difference.largest, std::abs(pose_a.local_rotations[j][i] - pose_b.local_rotations[j][i]));
+      }
+    }
+    for (int side = 0; side < 2; ++side) {
+      if (contacts_a[side].heel != contacts_b[side].heel || contacts_a[side].ball != contacts_b[side].ball) ++difference.contacts;
+    }
+  }
+  return difference;
+}
+
+}  // namespace
+
+TEST_CASE("a walk given its gait changes one at a time samples as the walk built with them all", "[walk][changes]") {
+  const SharedSkeleton skeleton = little_humanoid();
+  const ResolvedGait normal = gait_for(*skeleton);
+  GaitParameters faster;
+  faster.step_frequency = 130.0;
+  GaitParameters slower;
+  slower.step_frequency = 90.0;
+  slower.step_width = 0.15;
+  const std::array<CurvePoint<2>, 4> route = {CurvePoint<2>(0.0, 0.0), CurvePoint<2>(1.0, 8.0), CurvePoint<2>(-3.0, 16.0),
+                                              CurvePoint<2>(-4.0, 30.0)};
+  auto path = Curve<2>::cardinal(route);
+  REQUIRE(path.ok());
+  // Stopping after the changes, and before the last (which puts the stop off); from standing or under way.
+  for (const double stop : {12.0, 4.0}) {
+    WalkEnds ends;
+    ends.from_standing = stop > 5.0;
+    ends.stop_after = stop;
+    INFO("stop after " << stop);
+    auto first = Walk::build(skeleton, normal, path.value(), ends);
+    REQUIRE(first.ok());
+    std::vector<Walk> walks = {std::move(first).value()};
+    std::vector<GaitChange> changes;
+    for (int i = 0; i < 5; ++i) {
+      // The third change comes as early as the walk allows, right after the second's step.
+      const double time = i == 2 ? walks.back().changes_from() : 1.3 + 1.7 * i;
+      changes.push_back({time, gait_for(*skeleton, i % 2 == 0 ? faster : slower)});
+      auto changed = walks.back().with_change(changes.back());
+      REQUIRE(changed.ok());
+      walks.push_back(std::move(changed).value());
+    }
+    auto all = Walk::build(skeleton, normal, path.value(), ends, changes);
+    REQUIRE(all.ok());
+    const Walk& built = all.value();
+    const Walk& appended = walks.back();
+    CHECK(appended.changes_from() == built.changes_from());
+    REQUIRE(appended.stop_time().has_value());
+    CHECK(*appended.stop_time() == *built.stop_time());
+    const Difference difference = difference_between(appended, built, -1.0, *built.stop_time() + 1.0);
+    CHECK(difference.largest <= 1e-12);
+    CHECK(difference.contacts == 0);
+
+    // The walks it was made from are as they were: the gaits they share are not changed.
+    auto two = Walk::build(skeleton, normal, path.value(), ends, std::span(changes).first(2));
+    REQUIRE(two.ok());
+    CHECK(walks[2].stop_time() == two.value().stop_time());
+    CHECK(difference_between(walks[2], two.value(), -1.0, *two.value().stop_time() + 1.0).largest <= 1e-12);
+  }
+}
+
+TEST_CASE("a gait change given to a walk is refused as build refuses it, and leaves the walk as it was", "[walk][changes]") {
+  const SharedSkeleton skeleton = little_humanoid();
+  const ResolvedGait gait = gait_for(*skeleton);
+  auto walk = Walk::build(skeleton, gait, std::nullopt, {}, std::vector<GaitChange>{{3.0, gait}});
+  REQUIRE(walk.ok());
+  const double changes_from = walk.value().changes_from();
+  auto early = walk.value().with_change({2.0, gait});
+  REQUIRE_FALSE(early.ok());
+  CHECK(early.error() == "gait changes must come in order, each after the walk's start and the change before");
+  CHECK(walk.value().changes_from() == changes_from);
+}

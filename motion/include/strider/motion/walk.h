@@ -39,6 +39,7 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -84,6 +85,12 @@ class Walk {
                                          std::optional<Curve<2>> ground_path = std::nullopt, WalkEnds ends = {},
                                          std::span<const GaitChange> changes = {});
 
+  // This walk with a further gait change after its own: sample for sample the walk that build makes
+  // with `change` after the changes this one was built with, its stop planned anew after it, at the
+  // cost of one gait's build. The walks of the gaits before are shared with this one, not copied.
+  // Errors: build's for a change.
+  Result<Walk, std::string> with_change(const GaitChange& change) const;
+
   // Writes the pose at `time` (s) into `pose`, which must be sized for the skeleton, and which of
   // the feet's contact points are on the ground. Allocates nothing. Without WalkEnds::from_standing
   // the walk is under way at time 0 (the left heel strikes); with it the humanoid stands until 0 and
@@ -109,7 +116,8 @@ class Walk {
   double heel_off_time() const { return strides_[0].heel_off; }
 
   // The heap bytes the walk holds: its curves (ground path, strides, swings), its limb chains and
-  // the walks in the gaits of its changes; not the Walk object itself, nor the shared skeleton.
+  // the walks in the gaits of its changes (which walks made by with_change from one another share);
+  // not the Walk object itself, nor the shared skeleton.
   std::size_t memory_bytes() const;
 
  private:
@@ -180,7 +188,10 @@ class Walk {
   std::optional<std::string> plan_strides(double strike_flexion);
   std::optional<std::string> plan_start();
   std::optional<std::string> plan_stop();
-  std::optional<std::string> hand_over(double time, Walk next);
+  std::optional<std::string> change_gait(const GaitChange& change);
+  std::optional<std::string> hand_over(double time, Walk& next);
+  std::optional<std::string> stop_at_or_after(double asked);
+  void forget_stop();
   std::optional<std::string> fit_swing(int side);
   static std::optional<std::string> build_swing(Swing& swing, const FootMotion& from, double base, const FootMotion& to,
                                                 double duration, double lift, double fastest);
@@ -189,8 +200,10 @@ class Walk {
   Body steady_body(double time) const;
   Body start_body(double time) const;
   Body stop_body(double since_stop) const;
-  double hand_over_progress(double since) const;
-  Body hand_over_body(double since) const;
+  const Walk& last_gait() const { return changed_.empty() ? *this : *changed_.back(); }
+  Body gait_body(double time) const;
+  double hand_over_progress(double since, const Walk& next) const;
+  Body hand_over_body(double since, const Walk& next) const;
   void pose_body(const Body& body, Pose& pose) const;
 
   Ground ground_at(double steady_distance) const;
@@ -289,8 +302,11 @@ class Walk {
   FootMotion stop_beside_;
   double steady_shift_ = 0.0;     // steady time minus the walk's time
   double steady_begin_ = 0.0;     // the steady time from which this gait walks
-  // A gait change: the walk in the next gait, and the step over which it takes over.
-  std::vector<Walk> following_;   // none or one
+  // Gait changes, in a walk as build or with_change make it: the walks in the gaits of its changes,
+  // in order, each taking over from the one before (this one the first), immutable and shared with
+  // the walks made from this one. Their own lists are empty. The last gait's walk has the stop.
+  std::vector<std::shared_ptr<const Walk>> changed_;
+  // The step over which the next gait's walk takes over from this one.
   int hand_over_side_ = 0;        // the foot whose heel strike begins it
   double hand_over_strike_ = 0.0;       // that strike, in this gait's steady time
   double hand_over_next_strike_ = 0.0;  // and in the next's
