@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "stream_character.h"
 
@@ -132,14 +133,22 @@ std::size_t memory_of(const std::vector<Element>& elements) {
 
 std::size_t WalkStream::Character::memory_bytes() const {
   std::size_t bytes = memory_of(humanoid) + memory_of(walk_key) + memory_of(clip_humanoid) + memory_of(encoded_rotations);
-  bytes += memory_of(spec.changes) + (spec.path ? spec.path->memory_bytes() : 0) + (walk ? walk->memory_bytes() : 0);
+  bytes += memory_of(spec.changes) + (spec.path ? spec.path->memory_bytes() : 0);
   bytes += memory_of(sampled.local_rotations) + memory_of(pose.local_rotations);
   return bytes + memory_of(world.positions) + memory_of(world.orientations);
 }
 
 std::size_t WalkStream::memory_bytes() const {
+  // A walk is made by make_shared: the object and the shared count, in one allocation.
+  constexpr std::size_t shared_count_bytes = 2 * sizeof(long) + sizeof(void*);
   std::size_t bytes = memory_of(characters_) + memory_of(sample_source_);
-  for (const Character& character : characters_) bytes += character.memory_bytes();
+  std::unordered_set<const motion::Walk*> walks;
+  for (const Character& character : characters_) {
+    bytes += character.memory_bytes();
+    if (character.walk && walks.insert(character.walk.get()).second) {
+      bytes += sizeof(motion::Walk) + shared_count_bytes + character.walk->memory_bytes();
+    }
+  }
   return bytes + (encoding_ == FrameEncoding::json ? json_bound_ : binary_size_);
 }
 

@@ -3,6 +3,7 @@
 // that, and its workspaces.
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -24,7 +25,7 @@ struct WalkStream::Character {
         placement(where),
         walk_key(std::move(key)),
         spec(std::move(walk_spec)),
-        walk(std::move(built)),
+        walk(std::make_shared<const motion::Walk>(std::move(built))),
         skeleton(walk->shared_skeleton()),
         feet{walk->foot(0), walk->foot(1)},
         sampled(*skeleton),
@@ -52,14 +53,15 @@ struct WalkStream::Character {
     clip->sample(time, true, sampled);
   }
 
-  // The heap bytes the character holds, as WalkStream::memory_bytes counts them.
+  // The heap bytes the character holds, as WalkStream::memory_bytes counts them, but for its walk.
   std::size_t memory_bytes() const;
 
   std::string humanoid;
   motion::GroundPlacement placement;  // where the walk or clip is put
   std::string walk_key;  // the same for characters of the same walk or clip, which is sampled once for them
   WalkSpec spec;         // a walking character's: the walk is built from it, gait changes and all
-  std::optional<motion::Walk> walk;  // a walking character's
+  // A walking character's; characters of the same walk share it.
+  std::shared_ptr<const motion::Walk> walk;
   std::string clip_humanoid;         // a clip character's: the humanoid whose clip it plays
   std::optional<motion::ClipPlayer> clip;    // a clip character's
   motion::SharedSkeleton skeleton;

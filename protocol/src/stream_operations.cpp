@@ -209,7 +209,7 @@ Json stream_update(const Field& request, Context& context) {
   struct Rebuilt {
     std::string key;
     WalkSpec spec;
-    motion::Walk walk;
+    std::shared_ptr<const motion::Walk> walk;
   };
   std::vector<Rebuilt> rebuilt;
   std::unordered_map<std::string, std::size_t> built;  // the walk key before -> its rebuilt walk
@@ -229,10 +229,12 @@ Json stream_update(const Field& request, Context& context) {
     }
     auto same = built.find(character.walk_key);
     if (same == built.end()) {
+      // The walk so far with the change after its own: as walk_of builds the spec with it, at the
+      // cost of one gait's walk however many changes came before.
       WalkSpec spec = character.spec;
       spec.changes.push_back({std::max(now, character.walk->changes_from()),
                               gait_of(gait_field, character.skeleton->body_height())});
-      motion::Walk walk = walk_of(character.skeleton, spec, "$.gait");
+      auto walk = std::make_shared<const motion::Walk>(walk_with_change(*character.walk, spec.changes.back(), "$.gait"));
       const double time = spec.changes.back().time;
       std::string key = joined(character.walk_key, "\nchange at ", Json(time).dump(), ": ", gait_field.value().dump());
       same = built.emplace(character.walk_key, rebuilt.size()).first;

@@ -106,6 +106,12 @@ motion::Walk walk_of(const motion::SharedSkeleton& skeleton, const WalkSpec& spe
   return std::move(walk).value();
 }
 
+motion::Walk walk_with_change(const motion::Walk& walk, const motion::GaitChange& change, const std::string& path) {
+  auto changed = walk.with_change(change);
+  if (!changed) throw Fault{ErrorCode::bad_request, changed.error(), path};
+  return std::move(changed).value();
+}
+
 Json gait_json(const motion::ResolvedGait& gait) {
   return {{"velocity", gait.velocity},
           {"step_length", gait.step_length},

@@ -42,6 +42,9 @@ WalkSpec walk_spec_of(const Object& fields, const motion::Skeleton& skeleton, co
 
 // The walk of `spec`; a walk the library refuses is blamed on the field at `path` (the walk's object).
 motion::Walk walk_of(const motion::SharedSkeleton& skeleton, const WalkSpec& spec, const std::string& path);
+// `walk` with `change` after its own changes, as walk_of builds it with the change appended to its
+// spec's; a change the library refuses is blamed on the field at `path`.
+motion::Walk walk_with_change(const motion::Walk& walk, const motion::GaitChange& change, const std::string& path);
 
 Json gait_json(const motion::ResolvedGait& gait);
 

@@ -270,6 +270,12 @@ TEST_CASE("a stream's memory is about one walk's per character, and grows with i
   CHECK(ratio > 0.8 * count);
   CHECK(ratio < 1.2 * count);
 
+  // Characters of one walk share it: they hold little more than their poses each.
+  json same = json::array();
+  for (int i = 0; i < count; ++i) same.push_back({{"humanoid", "Little"}, {"start", {2.0 * i, 0.0}}});
+  result_of(service, host, stream_request(same));
+  CHECK(static_cast<double>(host.streams.at(9)->memory_bytes()) / static_cast<double>(one) < 0.5 * count);
+
   for (int i = 0; i < 4; ++i) {
     host.next_frame[7] = 120 * (i + 1);
     result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"step_frequency", 120 - 5 * i}}}});
@@ -277,6 +283,33 @@ TEST_CASE("a stream's memory is about one walk's per character, and grows with i
   const double changed = static_cast<double>(host.streams.at(7)->memory_bytes()) / static_cast<double>(one);
   CHECK(changed > 4.0);
   CHECK(changed < 6.5);
+}
+
+TEST_CASE("a stream updated max_gait_changes times sends the frames of a stream started with those changes", "[protocol][stream]") {
+  Service service;
+  Host host;
+  result_of(service, host, stream_request());
+  constexpr int updates = 256;  // Limits::max_gait_changes
+  json changes = json::array();
+  for (int i = 0; i < updates; ++i) {
+    host.next_frame[7] = 20 * static_cast<std::uint64_t>(i);  // a third of a second on: most changes wait for the one before
+    const json gait = {{"step_frequency", i % 3 == 0 ? 125 : 95 + i % 7}};
+    const json updated = result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", gait}});
+    changes.push_back({{"time", updated.at("changes")[0].at("time")}, {"gait", gait}});
+  }
+  CHECK(error_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", json::object()}}).at("code") == "limit_exceeded");
+
+  // A client resuming elsewhere gives gait.stream the same changes and gets the same frames.
+  const std::uint32_t replay =
+      result_of(service, host, stream_request(json::array({{{"humanoid", "Little"}, {"changes", changes}}}))).at("stream");
+  const double last_change = changes.back().at("time").get<double>();
+  int differing = 0;
+  int compared = 0;
+  for (std::uint64_t frame = 0; frame < static_cast<std::uint64_t>((last_change + 3.0) * 60.0); frame += 7, ++compared) {
+    if (without_stream(host.frame(replay, frame)) != without_stream(host.frame(7, frame))) ++differing;
+  }
+  CHECK(compared > 1000);
+  CHECK(differing == 0);
 }
 
 TEST_CASE("stream.update and stream.stop name a running stream; a failed update changes nothing", "[protocol][stream]") {

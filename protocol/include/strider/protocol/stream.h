@@ -44,10 +44,12 @@ class WalkStream {
   // object without a newline, or a binary frame. Allocates nothing once `out` has held a frame.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
 
-  // An estimate of the heap bytes the stream holds: its characters (each one's walk, which it holds
-  // as its own copy, with every gait of its changes; its walk spec, poses, workspaces and encoded
-  // rotations), and one frame of its largest size, as the buffer it is written into. Not the shared
-  // skeletons, clips and humanoids, nor allocator overheads.
+  // An estimate of the heap bytes the stream holds: its walks, each once however many characters
+  // share it, with the walks of every gait of its changes; each character's walk spec, poses,
+  // workspaces and encoded rotations; and one frame of its largest size, as the buffer it is written
+  // into. Not the skeletons, clips and humanoids it shares with the server, nor allocator overheads.
+  // Two walks of the stream that share the gaits before a change (a change to one character of a
+  // walk) count those gaits twice.
   std::size_t memory_bytes() const;
 
   std::vector<Character>& characters() { return characters_; }
