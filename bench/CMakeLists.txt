@@ -14,6 +14,9 @@ target_link_libraries(bench_arclength PRIVATE strider::motion strider::warnings)
 add_executable(bench_walk walk_bench.cpp)
 target_link_libraries(bench_walk PRIVATE strider::motion strider::warnings)
 
+add_executable(bench_stream_update stream_update_bench.cpp)
+target_link_libraries(bench_stream_update PRIVATE strider::protocol strider::warnings)
+
 add_executable(bench_gait gait_bench.cpp)
 target_link_libraries(bench_gait PRIVATE strider::motion strider::warnings)
 target_include_directories(bench_gait PRIVATE "${PROJECT_SOURCE_DIR}/tests/motion")  # the tests' humanoids
