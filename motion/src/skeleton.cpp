@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 
 namespace strider::motion {
 namespace {
@@ -22,6 +24,20 @@ ModelError located_error(ModelErrorKind kind, const std::string& source, SourceL
 }
 
 bool is_finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+bool is_within_model_bounds(const glm::dvec3& v) {
+  return std::abs(v.x) <= max_model_coordinate && std::abs(v.y) <= max_model_coordinate &&
+         std::abs(v.z) <= max_model_coordinate;
+}
+
+// Why `position` cannot be a rest position, or nothing.
+std::optional<std::pair<ModelErrorKind, std::string>> position_defect(const glm::dvec3& position, const std::string& what) {
+  if (!is_finite(position)) return std::pair{ModelErrorKind::bad_number, what + " is not finite"};
+  if (is_within_model_bounds(position)) return std::nullopt;
+  char coordinates[96];
+  std::snprintf(coordinates, sizeof coordinates, "%g %g %g", position.x, position.y, position.z);
+  return std::pair{ModelErrorKind::bad_value, what + " (" + coordinates + ") is beyond +-1e9 model units"};
+}
 
 // The skeleton's tables, filled depth-first.
 struct FlatSkeleton {
@@ -45,8 +61,8 @@ class Flattener {
       return located_error(ModelErrorKind::too_many_joints, source_, joint.location, element,
                            "more than " + std::to_string(max_joints) + " joints");
     }
-    if (!is_finite(joint.centre)) {
-      return located_error(ModelErrorKind::bad_number, source_, joint.location, element, "centre is not finite");
+    if (const auto defect = position_defect(joint.centre, "centre")) {
+      return located_error(defect->first, source_, joint.location, element, defect->second);
     }
     if (auto error = check_limits(joint, element)) return error;
     const int index = static_cast<int>(out.names.size());
@@ -64,9 +80,8 @@ class Flattener {
     }
     for (const RawSite& site : joint.sites) {
       if (auto error = check_name("Site", site.name, site.location)) return error;
-      if (!is_finite(site.centre)) {
-        return located_error(ModelErrorKind::bad_number, source_, site.location, describe("Site", site.name),
-                             "centre is not finite");
+      if (const auto defect = position_defect(site.centre, "centre")) {
+        return located_error(defect->first, source_, site.location, describe("Site", site.name), defect->second);
       }
       out.sites.push_back({site.name, index, site.centre - joint.centre, site.centre});
     }
@@ -120,8 +135,8 @@ Result<Skeleton, ModelError> Skeleton::build(const RawHumanoid& raw) {
     return located_error(ModelErrorKind::bad_structure, raw.source, {}, "<Humanoid>",
                          "expected exactly one root Joint, found " + std::to_string(raw.roots.size()));
   }
-  if (!is_finite(raw.centre)) {
-    return located_error(ModelErrorKind::bad_number, raw.source, {}, "<center>", "value is not finite");
+  if (const auto defect = position_defect(raw.centre, "value")) {
+    return located_error(defect->first, raw.source, {}, "<center>", defect->second);
   }
   FlatSkeleton flat;
   if (auto error = Flattener(raw.source).add(raw.roots.front(), no_parent, flat)) return *error;

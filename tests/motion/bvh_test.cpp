@@ -12,6 +12,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "strider/motion/default_humanoid.h"
+#include "strider/motion/humanoid_file.h"
 #include "strider/motion/walk.h"
 #include "strider/motion/joint_limits.h"
 #include "strider/motion/pose.h"
@@ -295,6 +296,16 @@ TEST_CASE("malformed BVH is refused with the line and the reason", "[bvh]") {
     REQUIRE_FALSE(result.ok());
     CHECK(result.error().kind == BvhErrorKind::io);
   }
+}
+
+TEST_CASE("a hierarchy whose offsets sum beyond 1e9 model units is refused, naming the joint", "[bvh]") {
+  const std::string text = replaced(replaced(two_joints, "OFFSET 0 1 0", "OFFSET 0 6e8 0"), "OFFSET 0 -0.5 0", "OFFSET 0 6e8 0");
+  const auto raw = read_humanoid_text(text, "test.bvh", FileFrame::hanim());
+  REQUIRE(raw.ok());
+  const auto skeleton = Skeleton::build(raw.value());
+  REQUIRE_FALSE(skeleton.ok());
+  CHECK(skeleton.error().kind == ModelErrorKind::bad_value);
+  CHECK(skeleton.error().message == "test.bvh: <Joint name=\"left knee\">: centre (0 1.2e+09 0) is beyond +-1e9 model units");
 }
 
 TEST_CASE("a walk exported as BVH reads back with the same joint positions", "[bvh]") {

@@ -501,6 +501,21 @@ TEST_CASE("a bad number, a wrong count and a bad scale are refused with their li
         "test.x3d:4: <HAnimHumanoid name=\"T\">: scale: -1 is not positive (a humanoid cannot be mirrored or flattened)");
 }
 
+TEST_CASE("a joint placed beyond 1e9 model units is refused, naming the joint", "[hanim]") {
+  std::string humanoid = three_joints();
+  humanoid.replace(humanoid.find("0.1 0.1 0"), 9, "0.1 -1e308 0");
+  auto skeleton = Skeleton::build(read_text(scene(humanoid)));
+  REQUIRE_FALSE(skeleton.ok());
+  CHECK(skeleton.error().kind == ModelErrorKind::bad_value);
+  CHECK(skeleton.error().message == "test.x3d:7: <Joint name=\"l_ankle\">: centre (0.1 -1e+308 0) is beyond +-1e9 model units");
+  // Placed there by the humanoid's scale: each centre is finite in the file.
+  humanoid = three_joints();
+  humanoid.replace(humanoid.find("name=\"T\""), 8, "name=\"T\" scale=\"1e300 1e300 1e300\"");
+  skeleton = Skeleton::build(read_text(scene(humanoid)));
+  REQUIRE_FALSE(skeleton.ok());
+  CHECK(skeleton.error().message == "test.x3d:5: <Joint name=\"humanoid_root\">: centre (0 1e+300 0) is beyond +-1e9 model units");
+}
+
 TEST_CASE("empty and duplicate names are refused with their lines", "[hanim]") {
   std::string humanoid = three_joints();
   humanoid.replace(humanoid.find("name=\"l_ankle\""), 14, "name=\"l_knee\"");

@@ -171,6 +171,37 @@ TEST_CASE("a non-finite value is rejected") {
   CHECK_THAT(error.message, Contains("\"nan\" is not finite"));
 }
 
+TEST_CASE("a centre beyond 1e9 model units is rejected, naming its joint") {
+  // Two such joints would make a body height of infinity.
+  auto error = expect_error(humanoid("<Joint name=\"a\" center=\"0 1e308 0\">\n"
+                                     "  <Joint name=\"b\" center=\"0 -1e308 0\"/>\n"
+                                     "</Joint>\n"),
+                            ModelErrorKind::bad_value);
+  CHECK(error.message == "test.xml:3: <Joint name=\"a\">: centre (0 1e+308 0) is beyond +-1e9 model units");
+  error = expect_error(humanoid("<Joint name=\"a\" center=\"0 0 0\"><Site name=\"tip\" center=\"-2e9 0 0\"/></Joint>\n"),
+                       ModelErrorKind::bad_value);
+  CHECK(error.message == "test.xml:3: <Site name=\"tip\">: centre (-2e+09 0 0) is beyond +-1e9 model units");
+  error = expect_error("<Humanoid>\n<center value=\"0 0 1e10\"/>\n<Joint name=\"a\" center=\"0 0 0\"/>\n</Humanoid>\n",
+                       ModelErrorKind::bad_value);
+  CHECK(error.message == "test.xml: <center>: value (0 0 1e+10) is beyond +-1e9 model units");
+}
+
+TEST_CASE("the bound is in model units, after the scale, and a humanoid at the bound has a finite height") {
+  const std::string text = humanoid("<Joint name=\"a\" center=\"0 1e6 0\">\n"
+                                    "  <Joint name=\"b\" center=\"0 -1e6 0\"/>\n"
+                                    "</Joint>\n");
+  auto raw = read_humanoid_xml(text, "test.xml", {SignedAxis::plus_y, SignedAxis::plus_z, 1e3});
+  REQUIRE(raw.ok());
+  auto skeleton = Skeleton::build(raw.value());
+  REQUIRE(skeleton.ok());
+  CHECK(skeleton.value().body_height() == 2e9);
+  raw = read_humanoid_xml(text, "test.xml", {SignedAxis::plus_y, SignedAxis::plus_z, 2e3});
+  REQUIRE(raw.ok());
+  skeleton = Skeleton::build(raw.value());
+  REQUIRE_FALSE(skeleton.ok());
+  CHECK(skeleton.error().message == "test.xml:3: <Joint name=\"a\">: centre (0 2e+09 0) is beyond +-1e9 model units");
+}
+
 TEST_CASE("a lower limit above the upper limit is rejected") {
   auto error = expect_error(humanoid("<Joint name=\"a\" center=\"0 0 0\" limity=\"1.5 0.5\"/>\n"), ModelErrorKind::bad_limit);
   CHECK(error.message == "test.xml:3: <Joint name=\"a\">: limity: lower limit 1.5 is above upper limit 0.5");

@@ -31,6 +31,9 @@ namespace strider::motion {
 
 inline constexpr std::size_t max_joints = 1024;
 inline constexpr int no_parent = -1;
+// Rest positions (joints, sites, the humanoid's centre) lie within +-this many model units in every
+// coordinate, as the protocol's coordinates do; so a body height is always finite.
+inline constexpr double max_model_coordinate = 1e9;
 
 struct Segment {
   std::string name;
@@ -47,7 +50,8 @@ struct Site {
 
 class Skeleton {
  public:
-  // Validates `raw` (names, limits, structure, joint count) and freezes it.
+  // Validates `raw` (names, limits, structure, joint count, rest positions finite and within
+  // max_model_coordinate) and freezes it.
   static Result<Skeleton, ModelError> build(const RawHumanoid& raw);
 
   const std::string& name() const { return name_; }
