@@ -1,6 +1,7 @@
 #include "strider/motion/skeleton.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -37,6 +38,29 @@ std::optional<std::pair<ModelErrorKind, std::string>> position_defect(const glm:
   char coordinates[96];
   std::snprintf(coordinates, sizeof coordinates, "%g %g %g", position.x, position.y, position.z);
   return std::pair{ModelErrorKind::bad_value, what + " (" + coordinates + ") is beyond +-1e9 model units"};
+}
+
+// Where `name` has a control character (bytes 0x00 to 0x1f and 0x7f): XML cannot hold one, so a
+// name with one would not survive write_humanoid_xml and a reading back.
+std::optional<std::size_t> control_character_at(std::string_view name) {
+  const auto found = std::find_if(name.begin(), name.end(), [](char c) { return std::iscntrl(static_cast<unsigned char>(c)); });
+  if (found == name.end()) return std::nullopt;
+  return static_cast<std::size_t>(found - name.begin());
+}
+
+// `name` with each control character written as \xNN, for a message.
+std::string printable(std::string_view name) {
+  std::string out;
+  for (const char c : name) {
+    if (!std::iscntrl(static_cast<unsigned char>(c))) {
+      out += c;
+      continue;
+    }
+    char escape[5];
+    std::snprintf(escape, sizeof escape, "\\x%02x", static_cast<unsigned char>(c));
+    out += escape;
+  }
+  return out;
 }
 
 // The skeleton's tables, filled depth-first.
@@ -96,6 +120,10 @@ class Flattener {
     if (name.empty()) {
       return located_error(ModelErrorKind::empty_name, source_, location, std::string("<").append(element).append(">"),
                            "name is empty");
+    }
+    if (const auto at = control_character_at(name)) {
+      return located_error(ModelErrorKind::bad_value, source_, location, describe(element, printable(name)),
+                           "name has a control character at byte " + std::to_string(*at) + "; names are printable text");
     }
     const auto [first, inserted] = seen_.emplace(name, location);
     if (!inserted) {

@@ -308,6 +308,19 @@ TEST_CASE("a hierarchy whose offsets sum beyond 1e9 model units is refused, nami
   CHECK(skeleton.error().message == "test.bvh: <Joint name=\"left knee\">: centre (0 1.2e+09 0) is beyond +-1e9 model units");
 }
 
+TEST_CASE("a joint name with a control character is refused: XML could not hold it", "[bvh]") {
+  // Found by fuzz/humanoid_xml_fuzz.cpp: written as XML, such a name was cut at its NUL byte, and
+  // became the name of another node.
+  const std::string text = replaced(two_joints, "JOINT left knee", std::string("JOINT left knee\0x", 17));
+  const auto raw = read_humanoid_text(text, "test.bvh", FileFrame::hanim());
+  REQUIRE(raw.ok());
+  const auto skeleton = Skeleton::build(raw.value());
+  REQUIRE_FALSE(skeleton.ok());
+  CHECK(skeleton.error().kind == ModelErrorKind::bad_value);
+  CHECK(skeleton.error().message ==
+        "test.bvh: <Joint name=\"left knee\\x00x\">: name has a control character at byte 9; names are printable text");
+}
+
 TEST_CASE("a walk exported as BVH reads back with the same joint positions", "[bvh]") {
   const SharedSkeleton little = little_humanoid();
   auto gait = resolve_gait({}, little->body_height());
