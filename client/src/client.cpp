@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <thread>
 #include <utility>
 
@@ -26,6 +27,12 @@ T read_at(const std::string& bytes, std::size_t& at) {
   std::memcpy(&value, bytes.data() + at, sizeof value);
   at += sizeof value;
   return value;
+}
+
+// Refuses a count read from a frame unless that many items of at least `item_bytes` each fit in the
+// bytes left after `at`: a frame of a few bytes cannot claim billions of characters to be allocated.
+void check_fits(const std::string& bytes, std::size_t at, std::uint64_t count, std::size_t item_bytes) {
+  if (count > (bytes.size() - at) / item_bytes) throw ConnectionError("a binary frame ends early");
 }
 
 Vec3 read_vec3(const std::string& bytes, std::size_t& at) {
@@ -67,10 +74,13 @@ Frame decode_binary(const std::string& bytes, FrameDecoding decoding) {
   frame.seq = read_at<std::uint64_t>(bytes, at);
   frame.time = read_at<double>(bytes, at);
   if (decoding == FrameDecoding::header) return frame;
+  constexpr std::size_t vec3_bytes = 12, rotation_bytes = 6, contacts_bytes = 4 * vec3_bytes + 1;
+  check_fits(bytes, at, count, 2 + vec3_bytes + (contacts ? contacts_bytes : 0));
   frame.characters.resize(count);
   for (CharacterPose& character : frame.characters) {
     const auto joints = read_at<std::uint16_t>(bytes, at);
     character.root = read_vec3(bytes, at);
+    check_fits(bytes, at, joints, rotation_bytes + (positions ? vec3_bytes : 0));
     character.rotations.resize(joints);
     for (Quat& rotation : character.rotations) rotation = read_rotation(bytes, at);
     if (positions) {
@@ -136,10 +146,22 @@ class EventHeaderReader final : public nlohmann::json_sax<Json> {
   std::string member_;
 };
 
+// A frame event's stream or seq: an unsigned integer that fits T (converting a float or a negative
+// number that does not would be undefined).
+template <class T>
+T counter_of(const Json& event, const char* name) {
+  const Json& value = event.at(name);
+  if (!value.is_number_unsigned() || value.get<std::uint64_t>() > std::numeric_limits<T>::max()) {
+    throw ConnectionError(std::string("a frame's \"") + name + "\" is not an unsigned integer of " +
+                          std::to_string(8 * sizeof(T)) + " bits");
+  }
+  return value.get<T>();
+}
+
 Frame decode_json(const Json& event) {
   Frame frame;
-  frame.stream = event.at("stream").get<std::uint32_t>();
-  frame.seq = event.at("seq").get<std::uint64_t>();
+  frame.stream = counter_of<std::uint32_t>(event, "stream");
+  frame.seq = counter_of<std::uint64_t>(event, "seq");
   frame.time = event.at("time").get<double>();
   for (const Json& character : event.at("characters")) {
     CharacterPose pose;

@@ -187,6 +187,25 @@ TEST_CASE("header-only decoding gives each frame's stream, number and time and n
   }
 }
 
+TEST_CASE("a frame that claims more than its bytes hold, or a stream beyond 32 bits, is refused", "[client]") {
+  // A binary header (PROTOCOL.md, "Binary frames") claiming 2^32 - 1 characters in 32 bytes.
+  std::string binary = "STRF";
+  for (const unsigned value : {1u, 0u}) binary.append({static_cast<char>(value), '\0'});
+  binary.append({'\1', '\0', '\0', '\0', '\xff', '\xff', '\xff', '\xff'});
+  binary.append(16, '\0');
+  CHECK_THROWS_AS(decode_frame(binary, true), ConnectionError);
+  CHECK(decode_frame(binary, true, FrameDecoding::header).stream == 1);
+  // One character of 2^16 - 1 joints, in 14 bytes.
+  binary.replace(12, 4, std::string({'\1', '\0', '\0', '\0'}));
+  binary.append({'\xff', '\xff'});
+  binary.append(12, '\0');
+  CHECK_THROWS_AS(decode_frame(binary, true), ConnectionError);
+  for (const char* stream : {"1e300", "-1", "4294967296"}) {
+    const std::string json = std::string(R"({"event":"frame","stream":)") + stream + R"(,"seq":0,"time":0,"characters":[]})";
+    CHECK_THROWS_AS(decode_frame(json, false), ConnectionError);
+  }
+}
+
 TEST_CASE("a stream resumes across a server restart with no gap and no duplicate", "[client]") {
   const unsigned short port = free_port();
   const std::vector<std::string> on_port = {"--port", std::to_string(port), "--http-port", "0"};
