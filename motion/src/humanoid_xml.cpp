@@ -150,7 +150,7 @@ class Reader {
       while (end < all.size() && !std::isspace(static_cast<unsigned char>(all[end]))) ++end;
       std::string_view token = all.substr(at, end - at);
       at = end;
-      if (count == N) {
+      if (count >= N) {  // only counted, for the message
         ++count;
         continue;
       }

@@ -153,8 +153,11 @@ TEST_CASE("a joint without a centre is rejected") {
 }
 
 TEST_CASE("a centre with the wrong count of numbers is rejected") {
-  const auto error = expect_error(humanoid("<Joint name=\"a\" center=\"1 2\"/>\n"), ModelErrorKind::bad_number);
+  auto error = expect_error(humanoid("<Joint name=\"a\" center=\"1 2\"/>\n"), ModelErrorKind::bad_number);
   CHECK(error.message == "test.xml:3: <Joint name=\"a\">: center: expected 3 numbers, got 2 in \"1 2\"");
+  // Found by fuzz/humanoid_xml_fuzz.cpp: from the fifth number on, each was written past the three.
+  error = expect_error(humanoid("<Joint name=\"a\" center=\"1 2 3 4 5 6\"/>\n"), ModelErrorKind::bad_number);
+  CHECK(error.message == "test.xml:3: <Joint name=\"a\">: center: expected 3 numbers, got 6 in \"1 2 3 4 5 6\"");
 }
 
 TEST_CASE("a non-numeric value is rejected") {
