@@ -3,6 +3,7 @@ project(strider VERSION 0.1.0 DESCRIPTION "Networked humanoid motion server" LAN
 
 option(STRIDER_BUILD_TESTS "Build the Catch2 tests" ON)
 option(STRIDER_BUILD_BENCH "Build the benchmarks (needs Orocos KDL)" OFF)
+option(STRIDER_FUZZ "Build the fuzz targets as libFuzzer binaries (clang only; see fuzz/run)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -12,6 +13,13 @@ endif()
 add_library(strider_warnings INTERFACE)
 target_compile_options(strider_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_library(strider::warnings ALIAS strider_warnings)
+
+# A fuzzer is guided by the coverage of the code it calls, so every library is instrumented: the one
+# place where flags are global.
+if(STRIDER_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(glm REQUIRED)
 find_package(tinyxml2 REQUIRED)
@@ -31,6 +39,7 @@ if(STRIDER_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)
 if(STRIDER_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

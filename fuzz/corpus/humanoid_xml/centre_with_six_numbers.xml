@@ -1,0 +1,3 @@
+<Humanoid>
+<Joint name="a" center="1 2 3 4 5 6"/>
+</Humanoid>

@@ -1,0 +1,1 @@
+<Humanoid><author>strider docs</author><name>Stick</name><center value="0 0 0"/><Joint name="HumanoidRoot" center="0 1 0"><Joint name="skullbase" center="0 1.7 0" limitx="-0.5 0.5"/><Site name="sole" center="0 0 0"/></Joint></Humanoid>
