@@ -8,7 +8,7 @@
 
 namespace strider::fuzz {
 
-[[noreturn]] inline void finding(std::string_view promise, std::string_view detail = {}) {
+[[noreturn]] inline void finding(std::string_view promise, std::string_view detail = "") {
   std::fprintf(stderr, "finding: %.*s\n%.*s\n", static_cast<int>(promise.size()), promise.data(),
                static_cast<int>(detail.size()), detail.data());
   std::abort();
