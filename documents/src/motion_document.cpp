@@ -213,10 +213,15 @@ class Fields {
   std::string path_;
 };
 
+// Within it, no curve of a document's numbers overflows a double, as one of Euler angles of 1e308 did.
+constexpr double max_magnitude = 1e9;
+
 double number(const json& value, const std::string& path) {
   // The parser has turned away numbers beyond a double, so every number here is finite.
   if (!value.is_number()) fail(path, expected("a number", value));
-  return value.get<double>();
+  const double number = value.get<double>();
+  if (!(std::abs(number) <= max_magnitude)) fail(path, joined("expected a number within +-1e9, got ", value.dump()));
+  return number;
 }
 
 double number_or(const Fields& fields, std::string_view key, double fallback) {

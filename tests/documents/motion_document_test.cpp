@@ -333,8 +333,12 @@ TEST_CASE("nesting deeper than the format's is rejected", "[motion_document]") {
   CHECK_THAT(error.message, Contains("expected at most 16 levels of nesting"));
 }
 
-TEST_CASE("a curve that cannot be built is rejected at $ with the builder's message", "[motion_document]") {
+TEST_CASE("a number beyond 1e9, whose curve could overflow, is rejected at its path", "[motion_document]") {
   json document = base();
   document["effectors"]["right_wrist"]["path"]["knots"][2] = {1e300, -1e300, 1e300};
-  check_error(error_of(document), "$", "right_arm effector: path: the curve's length overflows");
+  check_error(error_of(document), "$.effectors.right_wrist.path.knots[2][0]", "expected a number within +-1e9, got 1e+300");
+  // Found by fuzz/motion_document_fuzz.cpp: Euler angles of 1e308 sampled a rotation of NaN.
+  document = base();
+  document["joints"]["vl5"]["euler"]["keys"][1][1][2] = 1e308;
+  check_error(error_of(document), "$.joints.vl5.euler.keys[1][1][2]", "expected a number within +-1e9, got 1e+308");
 }
