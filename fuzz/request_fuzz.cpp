@@ -46,7 +46,7 @@ ServiceOptions small_service() {
 class Connection final : public StreamHost {
  public:
   std::size_t stream_count() const override { return streams_.size(); }
-  std::uint32_t start(std::unique_ptr<WalkStream> stream) override {
+  std::optional<std::uint32_t> start(std::unique_ptr<WalkStream> stream) override {
     const std::uint64_t first = stream->timing().first_frame;
     streams_.emplace(next_id_, Running{std::move(stream), first});
     return next_id_++;

@@ -216,7 +216,7 @@ TEST_CASE("a stream's frames allocate nothing once its buffer has held one", "[s
   class Host final : public strider::protocol::StreamHost {
    public:
     std::size_t stream_count() const override { return stream ? 1 : 0; }
-    std::uint32_t start(std::unique_ptr<strider::protocol::WalkStream> started) override {
+    std::optional<std::uint32_t> start(std::unique_ptr<strider::protocol::WalkStream> started) override {
       stream = std::move(started);
       return 1;
     }

@@ -9,9 +9,9 @@ namespace strider::protocol {
 
 std::shared_ptr<const motion::Clip> clip_of(const Field& field, const HumanoidRegistry& humanoids) {
   const std::string& name = field.string();
-  if (!humanoids.find(name)) field.not_found(joined("no humanoid named ", Json(name).dump()));
+  if (!humanoids.find(name)) field.not_found(joined("no humanoid named ", quote(name)));
   auto clip = humanoids.find_clip(name);
-  if (!clip) field.not_found(joined("the humanoid ", Json(name).dump(), " has no clip: load a BVH file for one"));
+  if (!clip) field.not_found(joined("the humanoid ", quote(name), " has no clip: load a BVH file for one"));
   return clip;
 }
 

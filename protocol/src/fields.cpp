@@ -17,11 +17,22 @@ std::string expected(std::string_view what, const Json& value) {
   return joined("expected ", what, ", got ", described(value));
 }
 
+constexpr std::size_t max_quoted_bytes = 64;
+
 }  // namespace
 
+std::string quote(std::string_view name) {
+  if (name.size() <= max_quoted_bytes) return Json(name).dump(-1, ' ', false, Json::error_handler_t::replace);
+  std::size_t cut = max_quoted_bytes;
+  while (cut > 0 && (static_cast<unsigned char>(name[cut]) & 0xC0) == 0x80) --cut;  // not within a UTF-8 character
+  std::string text = Json(name.substr(0, cut)).dump(-1, ' ', false, Json::error_handler_t::replace);
+  text.insert(text.size() - 1, "...");
+  return text;
+}
+
 std::string member_path(std::string_view path, std::string_view name) {
-  if (is_identifier(name)) return joined(path, ".", name);
-  return joined(path, "[", Json(name).dump(), "]");
+  if (is_identifier(name) && name.size() <= max_quoted_bytes) return joined(path, ".", name);
+  return joined(path, "[", quote(name), "]");
 }
 
 std::string element_path(std::string_view path, std::size_t index) {
@@ -32,7 +43,7 @@ std::string described(const Json& value) {
   switch (value.type()) {
     case Json::value_t::null: return "null";
     case Json::value_t::boolean: return value.get<bool>() ? "true" : "false";
-    case Json::value_t::string: return joined("the string ", value.dump());
+    case Json::value_t::string: return joined("the string ", quote(value.get_ref<const std::string&>()));
     case Json::value_t::array: return joined("an array of ", std::to_string(value.size()));
     case Json::value_t::object: return "an object";
     default: return joined("the number ", value.dump());
@@ -92,7 +103,7 @@ Object::Object(Field field, std::span<const std::string_view> names) : field_(st
   if (!value.is_object()) field_.reject(expected("an object", value));
   for (const auto& [name, member] : value.items()) {
     if (std::find(names.begin(), names.end(), name) == names.end()) {
-      Field(member, member_path(field_.path(), name)).reject(joined("unknown field ", Json(name).dump()));
+      Field(member, member_path(field_.path(), name)).reject(joined("unknown field ", quote(name)));
     }
   }
 }
@@ -106,7 +117,7 @@ std::optional<Field> Object::optional(std::string_view name) const {
 
 Field Object::required(std::string_view name) const {
   if (auto member = optional(name)) return std::move(*member);
-  throw Fault{ErrorCode::bad_request, joined("missing field ", Json(name).dump()), member_path(field_.path(), name)};
+  throw Fault{ErrorCode::bad_request, joined("missing field ", quote(name)), member_path(field_.path(), name)};
 }
 
 double Object::number_or(std::string_view name, double fallback) const {
@@ -121,7 +132,7 @@ bool Object::boolean_or(std::string_view name, bool fallback) const {
 
 void Object::forbid(std::initializer_list<std::string_view> names, std::string_view conflict) const {
   for (const std::string_view name : names) {
-    if (const auto member = optional(name)) member->reject(joined(Json(name).dump(), " ", conflict));
+    if (const auto member = optional(name)) member->reject(joined(quote(name), " ", conflict));
   }
 }
 

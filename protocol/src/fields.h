@@ -65,6 +65,10 @@ class Object {
   Field field_;
 };
 
+// A name as a JSON string, for a message or a path: its first 64 bytes, "..." marking a cut, so that a
+// reply never echoes a long text back.
+std::string quote(std::string_view name);
+
 // The path of member `name` of the value at `path`: path.name, or path["name"] for other names.
 std::string member_path(std::string_view path, std::string_view name);
 std::string element_path(std::string_view path, std::size_t index);

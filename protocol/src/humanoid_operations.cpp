@@ -29,6 +29,9 @@ constexpr std::size_t max_name_bytes = 64;
 
 Json limits_json(const Limits& limits) {
   return {{"max_message_bytes", limits.max_message_bytes},
+          {"max_request_depth", limits.max_request_depth},
+          {"max_object_members", limits.max_object_members},
+          {"max_request_values", limits.max_request_values},
           {"max_humanoid_xml_bytes", limits.max_humanoid_xml_bytes},
           {"max_humanoids", limits.max_humanoids},
           {"max_batch", limits.max_batch},
@@ -41,7 +44,9 @@ Json limits_json(const Limits& limits) {
           {"max_characters_per_stream", limits.max_characters_per_stream},
           {"max_gait_changes", limits.max_gait_changes},
           {"max_queued_bytes", limits.max_queued_bytes},
-          {"slow_reader_seconds", limits.slow_reader_seconds}};
+          {"slow_reader_seconds", limits.slow_reader_seconds},
+          {"max_memory_bytes", limits.max_memory_bytes},
+          {"header_timeout_seconds", limits.header_timeout_seconds}};
 }
 
 Json summary_of(const std::string& name, const Skeleton& skeleton) {
@@ -202,15 +207,15 @@ std::string model_file_text(const Field& field, const ServiceOptions& options) {
   const std::filesystem::path file = *options.models_directory / path;
   std::error_code error;
   if (!std::filesystem::is_regular_file(file, error)) {
-    field.not_found(joined("no model file ", Json(name).dump()));
+    field.not_found(joined("no model file ", quote(name)));
   }
   const auto size = std::filesystem::file_size(file, error);
-  if (error) field.not_found(joined("cannot read the model file ", Json(name).dump()));
+  if (error) field.not_found(joined("cannot read the model file ", quote(name)));
   check_xml_size(size, options.limits);
   std::ifstream in(file, std::ios::binary);
   std::string text(size, '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
-  if (!in) field.not_found(joined("cannot read the model file ", Json(name).dump()));
+  if (!in) field.not_found(joined("cannot read the model file ", quote(name)));
   return text;
 }
 
@@ -339,7 +344,7 @@ Json humanoid_unload(const Field& request, Context& context) {
   authorize(fields, context.options);
   const Field humanoid = fields.required("humanoid");
   const std::string& name = humanoid.string();
-  if (!context.humanoids.unload(name)) humanoid.not_found(joined("no humanoid named ", Json(name).dump()));
+  if (!context.humanoids.unload(name)) humanoid.not_found(joined("no humanoid named ", quote(name)));
   return {{"unloaded", name}};
 }
 

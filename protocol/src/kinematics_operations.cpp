@@ -32,9 +32,9 @@ T choice_of(const Field& field, const std::array<std::pair<const char*, T>, N>& 
   std::string names;
   for (const auto& [choice, value] : choices) {
     if (name == choice) return value;
-    names.append(names.empty() ? "" : ", ").append(Json(choice).dump());
+    names.append(names.empty() ? "" : ", ").append(quote(choice));
   }
-  field.reject(joined("expected one of ", names, "; got ", Json(name).dump()));
+  field.reject(joined("expected one of ", names, "; got ", quote(name)));
 }
 
 void read_euler(const Field& euler, const Skeleton& skeleton, const std::vector<bool>& rotated, Pose& pose) {

@@ -12,7 +12,7 @@ namespace strider::protocol {
 motion::SharedSkeleton humanoid_of(const Object& request, const HumanoidRegistry& humanoids) {
   const Field field = request.required("humanoid");
   motion::SharedSkeleton skeleton = humanoids.find(field.string());
-  if (!skeleton) field.not_found(joined("no humanoid named ", Json(field.string()).dump()));
+  if (!skeleton) field.not_found(joined("no humanoid named ", quote(field.string())));
   return skeleton;
 }
 
@@ -40,7 +40,7 @@ glm::dquat rotation_of(const Field& field) {
 
 int joint_of(const motion::Skeleton& skeleton, std::string_view name, const Field& field) {
   const auto joint = skeleton.find_joint(name);
-  if (!joint) field.not_found(joined("no joint ", Json(name).dump(), " in the humanoid"));
+  if (!joint) field.not_found(joined("no joint ", quote(name), " in the humanoid"));
   return *joint;
 }
 

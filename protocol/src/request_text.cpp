@@ -21,11 +21,11 @@ std::string parser_message(std::string_view what) {
 }
 
 // Builds the request's value from the parser's events, knowing at each the path of the value being
-// read; rejects a name given twice in an object and nesting beyond max_request_depth. Its levels are
-// kept and reused, so most requests cost it no allocation beyond the value's own.
+// read; rejects a name given twice in an object and a request beyond the limits of its shape. Its
+// levels are kept and reused, so most requests cost it no allocation beyond the value's own.
 class RequestBuilder {
  public:
-  RequestBuilder(Json& root, Json& id) : root_(root), id_(id) {}
+  RequestBuilder(Json& root, const Limits& limits) : root_(root), limits_(limits) {}
 
   bool null() { return add(nullptr); }
   bool boolean(bool value) { return add(value); }
@@ -43,6 +43,9 @@ class RequestBuilder {
   bool key(std::string& name) {
     Level& level = levels_[depth_ - 1];
     level.name = name;
+    if (level.value->size() >= limits_.max_object_members) {
+      exceed(joined("an object of more than max_object_members (", std::to_string(limits_.max_object_members), ") members"));
+    }
     if (!level.add_name()) reject("field given twice");
     return true;
   }
@@ -58,6 +61,10 @@ class RequestBuilder {
   [[noreturn]] void reject(std::string message) const { throw Fault{ErrorCode::bad_request, std::move(message), path()}; }
 
  private:
+  [[noreturn]] void exceed(std::string_view what) const {
+    fail(ErrorCode::limit_exceeded, joined(path(), ": ", what));
+  }
+
   struct Level {
     bool array = false;
     std::size_t index = 0;  // of the element being read, in an array
@@ -99,14 +106,21 @@ class RequestBuilder {
       level.value->push_back(Json(std::forward<Value>(value)));
       return &level.value->back();
     }
-    Json& member = (*level.value)[level.name];
-    member = Json(std::forward<Value>(value));
-    if (depth_ == 1 && level.name == "id" && (member.is_string() || member.is_number())) id_ = member;
-    return &member;
+    // The name is new (key() saw to it): appended, not looked up, which would make an object quadratic.
+    auto& members = static_cast<Json::object_t::Container&>(level.value->get_ref<Json::object_t&>());
+    members.emplace_back(level.name, Json(std::forward<Value>(value)));
+    return &members.back().second;
+  }
+
+  void count_value() {
+    if (++values_ > limits_.max_request_values) {
+      exceed(joined("more than max_request_values (", std::to_string(limits_.max_request_values), ") values in the request"));
+    }
   }
 
   template <class Value>
   bool add(Value&& value) {
+    count_value();
     place(std::forward<Value>(value));
     next();
     return true;
@@ -118,7 +132,10 @@ class RequestBuilder {
   }
 
   bool open(bool is_array, Json empty) {
-    if (depth_ >= max_request_depth) reject(joined("nested deeper than ", std::to_string(max_request_depth), " levels"));
+    if (depth_ >= limits_.max_request_depth) {
+      exceed(joined("nested deeper than max_request_depth (", std::to_string(limits_.max_request_depth), ")"));
+    }
+    count_value();
     Json* container = place(std::move(empty));
     if (depth_ == levels_.size()) levels_.emplace_back();
     levels_[depth_].enter(is_array, container);
@@ -142,16 +159,20 @@ class RequestBuilder {
   }
 
   Json& root_;
-  Json& id_;
+  const Limits& limits_;
   std::vector<Level> levels_;
   std::size_t depth_ = 0;
+  std::size_t values_ = 0;
 };
 
 }  // namespace
 
-Json parse_request(std::string_view text, Json& id) {
+Json parse_request(std::string_view text, const Limits& limits) {
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
+    fail(ErrorCode::bad_json, joined("not JSON: a NUL byte at byte ", std::to_string(nul)));
+  }
   Json request;
-  RequestBuilder builder(request, id);
+  RequestBuilder builder(request, limits);
   Json::sax_parse(text, &builder);
   if (!request.is_object()) fail(ErrorCode::bad_json, joined("expected a JSON object, got ", described(request)));
   return request;

@@ -4,17 +4,15 @@
 #include <string_view>
 
 #include "fields.h"
+#include "strider/protocol/options.h"
 
 namespace strider::protocol {
 
-// The format nests a motion document (itself at most 16 deep) one level in; deeper text is no request.
-inline constexpr int max_request_depth = 32;
-
-// Parses one request. Throws a Fault: bad_json for text that is not JSON or not an object;
-// bad_request, with the field, for a field given twice, nesting deeper than max_request_depth, or a
-// number beyond a double (the one way JSON text can give a non-finite number). Sets `id` to the
-// request's "id" (a string or a number) as soon as it is read, so that a fault further on in the
-// text can still be answered with it.
-Json parse_request(std::string_view text, Json& id);
+// Parses one request, in time linear in its text. Throws a Fault: bad_json for text that is not JSON
+// (a NUL byte included: the JSON reader would end the text there) or not an object; bad_request,
+// with the field, for a field given twice or a number beyond a double (the one way JSON text can give
+// a non-finite number); limit_exceeded for nesting deeper than max_request_depth, an object of more
+// than max_object_members or more than max_request_values values in all.
+Json parse_request(std::string_view text, const Limits& limits);
 
 }  // namespace strider::protocol

@@ -145,7 +145,7 @@ documents::GltfContainer container_of(const Object& fields) {
   const std::string& name = field->string();
   if (name == "glb") return documents::GltfContainer::glb;
   if (name == "gltf") return documents::GltfContainer::gltf;
-  field->reject(joined("expected \"glb\" or \"gltf\", got ", Json(name).dump()));
+  field->reject(joined("expected \"glb\" or \"gltf\", got ", quote(name)));
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "strider/protocol/service.h"
 
 #include <exception>
+#include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -11,24 +13,36 @@
 namespace strider::protocol {
 namespace {
 
-constexpr std::pair<std::string_view, Operation> operations[] = {
-    {"server.info", server_info},     {"humanoid.list", humanoid_list},   {"humanoid.describe", humanoid_describe},
-    {"humanoid.load", humanoid_load}, {"humanoid.unload", humanoid_unload}, {"pose.fk", pose_fk},
-    {"ik.solve", ik_solve},           {"gait.sample", gait_sample},       {"motion.sample", motion_sample},
-    {"export.bvh", export_bvh},       {"gait.stream", gait_stream},       {"stream.update", stream_update},
-    {"stream.stop", stream_stop},     {"gait.report", gait_report},       {"export.gltf", export_gltf},
+// How long an operation may work: briefly, or at length (building walks, sampling many frames).
+enum class Work { brief, long_work };
+
+struct OperationEntry {
+  std::string_view name;
+  Operation operation;
+  Work work;
+};
+
+constexpr OperationEntry operations[] = {
+    {"server.info", server_info, Work::brief},          {"humanoid.list", humanoid_list, Work::brief},
+    {"humanoid.describe", humanoid_describe, Work::brief}, {"humanoid.load", humanoid_load, Work::long_work},
+    {"humanoid.unload", humanoid_unload, Work::brief},  {"pose.fk", pose_fk, Work::brief},
+    {"ik.solve", ik_solve, Work::brief},                {"gait.sample", gait_sample, Work::long_work},
+    {"motion.sample", motion_sample, Work::long_work},  {"export.bvh", export_bvh, Work::long_work},
+    {"gait.stream", gait_stream, Work::long_work},      {"stream.update", stream_update, Work::long_work},
+    {"stream.stop", stream_stop, Work::brief},          {"gait.report", gait_report, Work::long_work},
+    {"export.gltf", export_gltf, Work::long_work},
 };
 
 // For when not even an error reply can be made, memory being out.
 constexpr std::string_view unrepliable =
     R"({"id":null,"ok":false,"error":{"code":"internal","message":"the reply could not be made"}})";
 
-Json read_request(std::string_view text, const Limits& limits, Json& id) {
+Json parse_within_limits(std::string_view text, const Limits& limits) {
   if (text.size() > limits.max_message_bytes) {
     fail(ErrorCode::limit_exceeded, joined("the request has ", std::to_string(text.size()), " bytes, more than max_message_bytes (",
                                            std::to_string(limits.max_message_bytes), ")"));
   }
-  return parse_request(text, id);
+  return parse_request(text, limits);
 }
 
 // The id to echo: a string, a number or null (also for none).
@@ -41,14 +55,14 @@ Json id_of(const Json& request) {
   return *id;
 }
 
-const std::pair<std::string_view, Operation>& operation_of(const Json& request) {
+const OperationEntry& operation_of(const Json& request) {
   const auto op = request.find("op");
   if (op == request.end()) throw Fault{ErrorCode::bad_request, "missing field \"op\"", "$.op"};
   const std::string& name = Field(*op, "$.op").string();
   for (const auto& operation : operations) {
-    if (operation.first == name) return operation;
+    if (operation.name == name) return operation;
   }
-  fail(ErrorCode::unknown_op, joined("no operation named ", Json(name).dump()));
+  fail(ErrorCode::unknown_op, joined("no operation named ", quote(name)));
 }
 
 Json success(Json id, Json result) { return {{"id", std::move(id)}, {"ok", true}, {"result", std::move(result)}}; }
@@ -64,27 +78,24 @@ std::string text_of(const Json& reply) {
   return reply.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-Answer answer_of(std::string_view request_json, Context& context) {
-  Answer answer;
-  Json id;
-  try {
-    const Json request = read_request(request_json, context.options.limits, id);
-    id = id_of(request);
-    const auto& [name, operation] = operation_of(request);
-    answer.op = name;
-    answer.reply = text_of(success(id, operation(Field(request, "$"), context)));
-    answer.outcome = "ok";
-  } catch (const Fault& fault) {
-    answer.reply = text_of(failure(id, fault));
-    answer.outcome = code_name(fault.code);
-  } catch (const std::exception& error) {
-    answer.reply = text_of(failure(id, {ErrorCode::internal, joined("internal error: ", error.what()), std::nullopt}));
-    answer.outcome = code_name(ErrorCode::internal);
-  }
-  return answer;
-}
-
 }  // namespace
+
+// The request's value and operation, or the fault that reading it met. The id is the request's only
+// once the whole text was read as a request object: text that is no request is answered with null.
+struct Request::Read {
+  Json request;
+  Json id;
+  const OperationEntry* operation = nullptr;
+  std::optional<Fault> fault;
+};
+
+Request::Request(std::unique_ptr<Read> read) : read_(std::move(read)) {}
+Request::~Request() = default;
+Request::Request(Request&&) noexcept = default;
+Request& Request::operator=(Request&&) noexcept = default;
+
+std::string_view Request::op() const { return read_ && read_->operation ? read_->operation->name : std::string_view(); }
+bool Request::may_work_long() const { return read_ && read_->operation && read_->operation->work == Work::long_work; }
 
 Object operation_fields(const Field& request, std::initializer_list<std::string_view> names) {
   std::vector<std::string_view> all = {"id", "op"};
@@ -95,24 +106,51 @@ Object operation_fields(const Field& request, std::initializer_list<std::string_
 Service::Service(ServiceOptions options)
     : options_(std::move(options)), humanoids_(options_.limits.max_humanoids) {}
 
-Answer Service::answer(std::string_view request_json, StreamHost* streams) {
+Request Service::read(std::string_view request_json) const {
   try {
-    Context context{options_, humanoids_, streams};
-    return answer_of(request_json, context);
+    auto read = std::make_unique<Request::Read>();
+    try {
+      Json request = parse_within_limits(request_json, options_.limits);
+      read->id = id_of(request);
+      read->operation = &operation_of(request);
+      read->request = std::move(request);
+    } catch (const Fault& fault) {
+      read->fault = fault;
+    }
+    return Request(std::move(read));
+  } catch (...) {
+    return Request(nullptr);  // answered as unrepliable
+  }
+}
+
+Answer Service::answer(Request request, StreamHost* streams) {
+  try {
+    if (!request.read_) return {std::string(unrepliable), "", std::string(code_name(ErrorCode::internal))};
+    Request::Read& read = *request.read_;
+    Answer answer;
+    if (read.operation) answer.op = read.operation->name;
+    try {
+      if (read.fault) throw *read.fault;
+      Context context{options_, humanoids_, streams};
+      answer.reply = text_of(success(read.id, read.operation->operation(Field(read.request, "$"), context)));
+      answer.outcome = "ok";
+    } catch (const Fault& fault) {
+      answer.reply = text_of(failure(read.id, fault));
+      answer.outcome = code_name(fault.code);
+    } catch (const std::exception& error) {
+      answer.reply = text_of(failure(read.id, {ErrorCode::internal, joined("internal error: ", error.what()), std::nullopt}));
+      answer.outcome = code_name(ErrorCode::internal);
+    }
+    return answer;
   } catch (...) {
     return {std::string(unrepliable), "", std::string(code_name(ErrorCode::internal))};
   }
 }
 
-std::string Service::overloaded(std::string_view request_json) const {
+std::string Service::overloaded(const Request& request, std::string_view why) const {
   try {
-    Json id;
-    try {
-      id = id_of(read_request(request_json, options_.limits, id));
-    } catch (const Fault&) {
-      // Whatever of the id could be read is echoed.
-    }
-    return text_of(failure(id, {ErrorCode::overloaded, "the server is too busy; try again later", std::nullopt}));
+    const Json id = request.read_ ? request.read_->id : Json();
+    return text_of(failure(id, {ErrorCode::overloaded, std::string(why), std::nullopt}));
   } catch (...) {
     return std::string(unrepliable);
   }

@@ -180,7 +180,9 @@ Json gait_stream(const Field& request, Context& context) {
                  {"positions", positions}};
   if (timing.end_frame) result["end_frame"] = *timing.end_frame;
   result.update(characters_json(characters));
-  result["stream"] = host.start(std::make_unique<WalkStream>(std::move(characters), timing, encoding, positions));
+  const auto id = host.start(std::make_unique<WalkStream>(std::move(characters), timing, encoding, positions));
+  if (!id) fail(ErrorCode::overloaded, "the server's memory budget (max_memory_bytes) has no room for the stream; try again later");
+  result["stream"] = *id;
   return result;
 }
 

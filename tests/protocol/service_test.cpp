@@ -124,7 +124,12 @@ TEST_CASE("server.info reports the protocol, the version, the limits and the hum
   CHECK(limits.at("max_gait_changes") == 256);
   CHECK(limits.at("max_queued_bytes") == 8388608);
   CHECK(limits.at("slow_reader_seconds") == 5);
-  CHECK(limits.size() == 14);
+  CHECK(limits.at("max_request_depth") == 32);
+  CHECK(limits.at("max_object_members") == 1024);
+  CHECK(limits.at("max_request_values") == 262144);
+  CHECK(limits.at("max_memory_bytes") == 1073741824);
+  CHECK(limits.at("header_timeout_seconds") == 10);
+  CHECK(limits.size() == 19);
   CHECK(result.at("humanoids") == json::array({"Little"}));
 }
 
@@ -755,7 +760,7 @@ TEST_CASE("malformed requests get one error code each, with the field", "[protoc
   }
   SECTION("a number beyond a double") {
     const json reply = call_text(service, R"({"id": 7, "op": "pose.fk", "humanoid": "Little", "root": [0, 1e999, 0]})");
-    CHECK(reply.at("id") == 7);
+    CHECK(reply.at("id").is_null());  // the request could not be read
     check_error(reply.at("error"), "bad_request", "$.root[1]");
   }
   SECTION("a number out of range") {
@@ -778,7 +783,39 @@ TEST_CASE("malformed requests get one error code each, with the field", "[protoc
     const json reply = call_text(service, std::string(R"({"op": "server.info", "x": )").append(100, '[').append(100, ']').append("}"));
     std::string deepest = "$.x";  // the 33rd level
     for (int level = 0; level < 31; ++level) deepest.append("[0]");
-    check_error(reply.at("error"), "bad_request", deepest);
+    check_error(reply.at("error"), "limit_exceeded");
+    CHECK(reply.at("error").at("message") == deepest + ": nested deeper than max_request_depth (32)");
+  }
+  SECTION("an object of more than max_object_members") {
+    std::string many = R"({"id": 1, "op": "server.info", "x": {)";
+    for (int i = 0; i < 1025; ++i) many.append(i == 0 ? "" : ", ").append("\"m" + std::to_string(i) + "\": 0");
+    const json reply = call_text(service, many + "}}");
+    CHECK(reply.at("id").is_null());
+    check_error(reply.at("error"), "limit_exceeded");
+    CHECK(reply.at("error").at("message") == "$.x.m1024: an object of more than max_object_members (1024) members");
+  }
+  SECTION("more than max_request_values values") {
+    ServiceOptions options;
+    options.limits.max_request_values = 10;
+    Service small(options);
+    check_error(call_text(small, R"({"op": "server.info", "x": [1, 2, 3, 4, 5, 6, 7, 8]})").at("error"), "limit_exceeded");
+    CHECK(call_text(small, R"({"op": "server.info", "x": [1, 2, 3, 4, 5, 6, 7]})").at("error").at("field") == "$.x");
+  }
+  SECTION("a NUL byte, which would end the text for the JSON reader") {
+    const json reply = call_text(service, std::string(R"({"id": 3, "op": "server.info"})") + '\0' + "rest");
+    CHECK(reply.at("id").is_null());
+    check_error(reply.at("error"), "bad_json");
+  }
+  SECTION("text cut short: no id, though one was read") {
+    const json reply = call_text(service, R"({"id": 4, "op": "server.info", )");
+    CHECK(reply.at("id").is_null());
+    check_error(reply.at("error"), "bad_json");
+  }
+  SECTION("a long name is quoted cut to 64 bytes") {
+    const json unknown = call(service, {{"op", std::string(100000, 'o')}});
+    CHECK(unknown.at("error").at("message") == "no operation named \"" + std::string(64, 'o') + "...\"");
+    const json field = call(service, {{"op", "server.info"}, {std::string(1000, 'f'), 1}});
+    CHECK(field.at("error").at("field") == "$[\"" + std::string(64, 'f') + "...\"]");
   }
   SECTION("an unknown operation or humanoid") {
     check_error(error_of(service, {{"op", "pose.ik"}}), "unknown_op");
@@ -835,10 +872,34 @@ TEST_CASE("answers name the operation and the outcome", "[protocol]") {
 
 TEST_CASE("an overloaded reply echoes the id when it can", "[protocol]") {
   Service service;
-  const json reply = json::parse(service.overloaded(R"({"id": "q7", "op": "gait.sample"})"));
+  const json reply = json::parse(service.overloaded(service.read(R"({"id": "q7", "op": "gait.sample"})"), "busy"));
   CHECK(reply.at("id") == "q7");
   check_error(reply.at("error"), "overloaded");
-  CHECK(json::parse(service.overloaded("garbage")).at("id").is_null());
+  CHECK(reply.at("error").at("message") == "busy");
+  CHECK(json::parse(service.overloaded(service.read("garbage"))).at("id").is_null());
+}
+
+TEST_CASE("a request is read once: its operation and its work decided by what it is, not its spelling", "[protocol]") {
+  Service service;
+  const Request escaped = service.read(R"({"id": 1, "op": "gait.\u0073tream", "characters": []})");
+  CHECK(escaped.op() == "gait.stream");
+  CHECK(escaped.may_work_long());
+  const Request brief = service.read(R"({"op": "humanoid.describe", "humanoid": "gait.stream"})");
+  CHECK(brief.op() == "humanoid.describe");
+  CHECK_FALSE(brief.may_work_long());
+  for (const char* op : {"gait.sample", "gait.report", "motion.sample", "export.bvh", "export.gltf", "humanoid.load",
+                         "stream.update"}) {
+    CHECK(service.read(json({{"op", op}}).dump()).may_work_long());
+  }
+  for (const char* op : {"server.info", "humanoid.list", "humanoid.unload", "pose.fk", "ik.solve", "stream.stop"}) {
+    CHECK_FALSE(service.read(json({{"op", op}}).dump()).may_work_long());
+  }
+  const Request unreadable = service.read("{");
+  CHECK(unreadable.op().empty());
+  CHECK_FALSE(unreadable.may_work_long());
+  const Answer answer = service.answer(service.read(R"({"id": 2, "op": "humanoid.list"})"));
+  CHECK(answer.op == "humanoid.list");
+  CHECK(json::parse(answer.reply).at("id") == 2);
 }
 
 TEST_CASE("unloading leaves holders of the skeleton working", "[protocol]") {

@@ -26,7 +26,7 @@ namespace {
 class Host final : public StreamHost {
  public:
   std::size_t stream_count() const override { return streams.size(); }
-  std::uint32_t start(std::unique_ptr<WalkStream> stream) override {
+  std::optional<std::uint32_t> start(std::unique_ptr<WalkStream> stream) override {
     const std::uint32_t id = next_id++;
     next_frame[id] = stream->timing().first_frame;
     streams.emplace(id, std::move(stream));

@@ -92,8 +92,9 @@ class StreamHost {
 
   virtual std::size_t stream_count() const = 0;
   // Takes the stream on and returns its id, unique within the server; its first frame follows the
-  // reply to the request that started it.
-  virtual std::uint32_t start(std::unique_ptr<WalkStream> stream) = 0;
+  // reply to the request that started it. Nothing when the server has no room for it now (its
+  // memory budget): the stream is dropped.
+  virtual std::optional<std::uint32_t> start(std::unique_ptr<WalkStream> stream) = 0;
   // The running stream numbered `id` and the frame it sends next; nothing when there is none.
   struct Running {
     WalkStream* stream = nullptr;
