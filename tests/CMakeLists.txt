@@ -92,6 +92,15 @@ add_test(NAME striderd_traffic_matches_schemas
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_traffic.py "${STRIDER_TRAFFIC_LOG}")
 set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIRED striderd_traffic)
 
+# Hostile clients against the real striderd while two healthy streams count their frames: each
+# test alone, since their rates are measured.
+add_executable(striderd_hardening_tests server/hardening_test.cpp)
+target_link_libraries(striderd_hardening_tests PRIVATE strider_test_main Boost::headers Threads::Threads
+                                                       nlohmann_json::nlohmann_json strider::warnings)
+target_compile_definitions(striderd_hardening_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
+add_dependencies(striderd_hardening_tests striderd)
+catch_discover_tests(striderd_hardening_tests TEST_PREFIX "hardening: " PROPERTIES RUN_SERIAL TRUE)
+
 # strider::client against the real striderd.
 add_executable(client_tests client/client_test.cpp)
 target_link_libraries(client_tests PRIVATE strider_test_main strider::client Boost::headers Threads::Threads strider::warnings)

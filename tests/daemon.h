@@ -1,11 +1,13 @@
 #pragma once
 // The real striderd as a child process of a test, on free loopback ports (or those given).
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,7 +19,8 @@ namespace strider::testing {
 // A striderd child process on free ports; SIGTERM and a wait when it goes out of scope.
 class Daemon {
  public:
-  explicit Daemon(std::vector<std::string> extra = {}) {
+  // With `open_files`, the child's limit of open files (soft and hard) is that.
+  explicit Daemon(std::vector<std::string> extra = {}, std::optional<rlim_t> open_files = std::nullopt) {
     int out[2];
     REQUIRE(pipe(out) == 0);
     pid_ = fork();
@@ -26,6 +29,10 @@ class Daemon {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
       close(out[1]);
+      if (open_files) {
+        const rlimit limit{*open_files, *open_files};
+        setrlimit(RLIMIT_NOFILE, &limit);
+      }
       std::vector<std::string> args = {STRIDERD, "--port", "0", "--log-level", "error"};
       args.insert(args.end(), extra.begin(), extra.end());
       std::vector<char*> argv;

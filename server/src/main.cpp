@@ -48,6 +48,12 @@ options:
   --max-queued-bytes N      replies a connection may have waiting; reading pauses beyond (default 8388608)
   --slow-reader-seconds S   how long a connection may stay behind its streams (default 5)
   --max-message-bytes N     (default 1048576)
+  --max-request-depth N     nesting of a request's arrays and objects (default 32)
+  --max-object-members N    members of one object of a request (default 1024)
+  --max-request-values N    values of one request, members and elements (default 262144)
+  --max-memory-bytes N      what all streams and queued bytes may hold; beyond it work that may
+                            take memory is refused as overloaded (default 1073741824)
+  --header-timeout S        seconds for an HTTP request's header to arrive (default 10)
   --max-humanoid-xml-bytes N (default 4194304)
   --max-humanoids N         (default 64)
   --max-batch N             goals per ik.solve (default 1024)
@@ -95,6 +101,11 @@ void apply(ServerOptions& options, std::string_view name, const std::string& val
   else if (name == "max-queued-bytes") limits.max_queued_bytes = number<std::size_t>(name, value);
   else if (name == "slow-reader-seconds") limits.slow_reader_seconds = positive(name, number<double>(name, value));
   else if (name == "max-message-bytes") limits.max_message_bytes = number<std::size_t>(name, value);
+  else if (name == "max-request-depth") limits.max_request_depth = number<std::size_t>(name, value);
+  else if (name == "max-object-members") limits.max_object_members = number<std::size_t>(name, value);
+  else if (name == "max-request-values") limits.max_request_values = number<std::size_t>(name, value);
+  else if (name == "max-memory-bytes") limits.max_memory_bytes = number<std::size_t>(name, value);
+  else if (name == "header-timeout") limits.header_timeout_seconds = positive(name, number<double>(name, value));
   else if (name == "max-humanoid-xml-bytes") limits.max_humanoid_xml_bytes = number<std::size_t>(name, value);
   else if (name == "max-humanoids") limits.max_humanoids = number<std::size_t>(name, value);
   else if (name == "max-batch") limits.max_batch = number<std::size_t>(name, value);

@@ -45,9 +45,19 @@ std::string Metrics::text() const {
   out += line;
   std::snprintf(line, sizeof line,
                 "# HELP strider_connections Open connections.\n# TYPE strider_connections gauge\nstrider_connections %lld\n"
+                "# HELP strider_connections_refused_total Clients refused: too many connections, or no file descriptor left.\n"
+                "# TYPE strider_connections_refused_total counter\nstrider_connections_refused_total %llu\n"
                 "# HELP strider_queued_bytes Reply, event and frame bytes waiting to be sent.\n"
                 "# TYPE strider_queued_bytes gauge\nstrider_queued_bytes %lld\n",
-                static_cast<long long>(connections_.load()), static_cast<long long>(queued_bytes_.load()));
+                static_cast<long long>(connections_.load()), static_cast<unsigned long long>(connections_refused_.load()),
+                static_cast<long long>(queued_bytes_.load()));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "# HELP strider_stream_memory_bytes What the running streams hold (their walks, poses and frames).\n"
+                "# TYPE strider_stream_memory_bytes gauge\nstrider_stream_memory_bytes %lld\n"
+                "# HELP strider_memory_budget_bytes max_memory_bytes: what streams and queued bytes may hold together.\n"
+                "# TYPE strider_memory_budget_bytes gauge\nstrider_memory_budget_bytes %zu\n",
+                static_cast<long long>(stream_bytes_.load()), memory_budget_bytes_);
   out += line;
   std::snprintf(line, sizeof line,
                 "# HELP strider_streams Running streams.\n# TYPE strider_streams gauge\nstrider_streams %lld\n"

@@ -1,6 +1,13 @@
 #include "server.h"
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -28,6 +35,7 @@ namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 using asio::awaitable;
 using boost::system::error_code;
+using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t http_body_limit = 64 * 1024;  // requests to the HTTP routes carry no body of note
 
@@ -51,10 +59,7 @@ http::response<http::string_body> route(State& state, const http::request<http::
   response.set(http::field::content_type, "text/plain; charset=utf-8");
   response.keep_alive(request.keep_alive());
   const std::string_view target = request.target();
-  if (request.method() != http::verb::get) {
-    response.result(http::status::method_not_allowed);
-    response.body() = "only GET\n";
-  } else if (target == "/livez") {
+  if (target == "/livez") {
     response.body() = "ok\n";
   } else if (target == "/readyz") {
     const bool ready = !state.shutting_down;
@@ -75,6 +80,17 @@ http::response<http::string_body> route(State& state, const http::request<http::
   return response;
 }
 
+http::response<http::string_body> method_not_allowed(const http::request<http::string_body>& request) {
+  http::response<http::string_body> response{http::status::method_not_allowed, request.version()};
+  response.set(http::field::server, "striderd");
+  response.set(http::field::allow, "GET, HEAD");
+  response.set(http::field::content_type, "text/plain; charset=utf-8");
+  response.keep_alive(request.keep_alive());
+  response.body() = "only GET and HEAD\n";
+  response.prepare_payload();
+  return response;
+}
+
 // The gait report page, built in a turn of the long-work gate (it builds and samples a walk).
 awaitable<http::response<http::string_body>> gait_report(State& state, const http::request<http::string_body>& request) {
   const std::string_view target = request.target();
@@ -83,7 +99,7 @@ awaitable<http::response<http::string_body>> gait_report(State& state, const htt
   std::string reply;
   {
     const WorkGate::Turn turn = co_await state.long_work->enter();
-    reply = state.answer(gait_report_request(query, "Little"), nullptr);
+    reply = state.answer(state.service.read(gait_report_request(query, "Little")), nullptr);
   }
   const Page page = gait_report_page(reply);
   http::response<http::string_body> response{static_cast<http::status>(page.status), request.version()};
@@ -96,52 +112,129 @@ awaitable<http::response<http::string_body>> gait_report(State& state, const htt
   co_return response;
 }
 
+// The response refusing an HTTP client that the server cannot take on, saying why; the connection closes.
+std::string busy_response(std::string_view why) {
+  const std::string body = std::string(why) + "\n";
+  return "HTTP/1.1 503 Service Unavailable\r\nServer: striderd\r\nContent-Type: text/plain; charset=utf-8\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+}
+
+std::chrono::steady_clock::duration seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
+}
+
+// Waits up to idle_timeout_seconds for the next request of a kept-alive connection to begin; false
+// when it does not (or the connection ends).
+awaitable<bool> next_request_begins(State& state, beast::tcp_stream& stream, beast::flat_buffer& buffer) {
+  if (buffer.size() > 0) co_return true;
+  stream.expires_after(seconds(state.limits().idle_timeout_seconds));
+  error_code ec;
+  const std::size_t n = co_await stream.async_read_some(buffer.prepare(4096), with_error(ec));
+  buffer.commit(n);
+  co_return !ec;
+}
+
+awaitable<http::response<http::string_body>> respond(State& state, const http::request<http::string_body>& request) {
+  if (request.method() != http::verb::get && request.method() != http::verb::head) co_return method_not_allowed(request);
+  const std::string_view target = request.target();
+  http::response<http::string_body> response;
+  if (target.substr(0, target.find('?')) == "/gait-report") {
+    response = co_await gait_report(state, request);
+  } else {
+    response = route(state, request);
+  }
+  if (request.method() == http::verb::head) {
+    const std::size_t length = response.body().size();
+    response.body().clear();
+    response.content_length(length);  // a HEAD's reply says the length of the body it leaves out
+  }
+  co_return response;
+}
+
+// An HTTP connection, counted among max_connections: a request's header (and its little body) must
+// come within header_timeout_seconds of the connection or of its first byte; a kept-alive connection
+// may wait idle_timeout_seconds for its next request.
 awaitable<void> http_session(std::shared_ptr<State> state, tcp::socket socket) {
-  beast::tcp_stream stream(std::move(socket));
+  auto stream = std::make_shared<beast::tcp_stream>(std::move(socket));
+  if (state->connections >= state->limits().max_connections || state->shutting_down) {
+    const std::string busy = busy_response(state->shutting_down ? "shutting down" : "too many connections");
+    state->metrics.connection_refused();
+    stream->expires_after(std::chrono::seconds(1));
+    error_code ec;
+    co_await asio::async_write(*stream, asio::buffer(busy), with_error(ec));
+    log(*state, LogLevel::warning, "connection limit reached: refused an HTTP client");
+    co_return;
+  }
+  Connection connection(*state);
+  connection.on_shutdown([weak = std::weak_ptr(stream)] {
+    if (const auto open = weak.lock()) asio::post(open->get_executor(), [weak] {
+        if (const auto still = weak.lock()) still->cancel();
+      });
+  });
   beast::flat_buffer buffer;
-  for (;;) {
-    stream.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(state->limits().idle_timeout_seconds)));
+  for (bool first = true; !state->shutting_down; first = false) {
+    if (!first && !co_await next_request_begins(*state, *stream, buffer)) break;
+    stream->expires_after(seconds(state->limits().header_timeout_seconds));
     http::request_parser<http::string_body> parser;
     parser.body_limit(http_body_limit);
     error_code ec;
-    co_await http::async_read(stream, buffer, parser, with_error(ec));
+    co_await http::async_read(*stream, buffer, parser, with_error(ec));
     if (ec) break;
     http::request<http::string_body> request = parser.release();
     if (websocket::is_upgrade(request) && request.target() == "/ws") {
-      if (state->connections >= state->limits().max_connections || state->shutting_down) {
-        http::response<http::string_body> busy{http::status::service_unavailable, request.version()};
-        busy.body() = "too many connections\n";
-        busy.prepare_payload();
-        co_await http::async_write(stream, busy, with_error(ec));
-        break;
-      }
-      co_await serve_websocket(state, std::move(stream), std::move(request));
+      connection.on_shutdown([] {});  // the stream moves on to the WebSocket session, which sets its own
+      co_await serve_websocket(state, connection, std::move(*stream), std::move(request));
       co_return;
     }
-    http::response<http::string_body> response;
-    const std::string_view target = request.target();
-    if (target.substr(0, target.find('?')) == "/gait-report") {
-      response = co_await gait_report(*state, request);
-    } else {
-      response = route(*state, request);
-    }
-    co_await http::async_write(stream, response, with_error(ec));
+    const http::response<http::string_body> response = co_await respond(*state, request);
+    stream->expires_after(seconds(state->limits().idle_timeout_seconds));
+    co_await http::async_write(*stream, response, with_error(ec));
     if (ec || !response.keep_alive()) break;
   }
   error_code ignored;
-  stream.socket().shutdown(tcp::socket::shutdown_both, ignored);
+  stream->socket().shutdown(tcp::socket::shutdown_both, ignored);
 }
 
 using Session = awaitable<void> (*)(std::shared_ptr<State>, tcp::socket);
 
-awaitable<void> accept_loop(std::shared_ptr<State> state, tcp::acceptor& acceptor, Session session) {
+// Out of file descriptors, or of kernel memory: accepting again at once would fail again.
+bool out_of_resources(const error_code& ec) {
+  return ec == asio::error::no_descriptors || ec == boost::system::errc::too_many_files_open_in_system ||
+         ec == asio::error::no_buffer_space || ec == asio::error::no_memory;
+}
+
+// While the process is out of descriptors, each waiting client is taken on the spare one and told
+// why it is refused; when even that fails, the listener waits before it tries again.
+awaitable<void> refuse_while_out_of_descriptors(State& state, tcp::acceptor& acceptor, std::string_view refusal,
+                                                Clock::time_point& last_logged, std::uint64_t& refused) {
+  if (state.spare_descriptor.refuse_one(acceptor.native_handle(), refusal)) {
+    ++refused;
+    state.metrics.connection_refused();
+  } else {
+    asio::steady_timer backoff(acceptor.get_executor(), std::chrono::milliseconds(100));
+    error_code ignored;
+    co_await backoff.async_wait(with_error(ignored));
+  }
+  if (Clock::now() - last_logged >= std::chrono::seconds(1)) {
+    log(state, LogLevel::warning, "out of file descriptors: refused " + std::to_string(refused) + " clients as overloaded");
+    last_logged = Clock::now();
+    refused = 0;
+  }
+}
+
+awaitable<void> accept_loop(std::shared_ptr<State> state, tcp::acceptor& acceptor, Session session, std::string refusal) {
+  Clock::time_point last_logged{};
+  std::uint64_t refused = 0;
   for (;;) {
     error_code ec;
     tcp::socket socket = co_await acceptor.async_accept(asio::make_strand(state->io), with_error(ec));
     if (ec) {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) co_return;
-      log(*state, LogLevel::warning, "accept failed: " + ec.message());
+      if (out_of_resources(ec)) {
+        co_await refuse_while_out_of_descriptors(*state, acceptor, refusal, last_logged, refused);
+      } else {
+        log(*state, LogLevel::warning, "accept failed: " + ec.message());
+      }
       continue;
     }
     const auto executor = socket.get_executor();
@@ -183,7 +276,47 @@ void open_listener(tcp::acceptor& acceptor, const std::string& host, unsigned sh
 
 }  // namespace
 
-Server::Server(ServerOptions options) : state_(std::make_shared<State>(std::move(options))) {}
+namespace {
+
+// Descriptors the server keeps for itself: standard streams, the event loop's, the listeners, the
+// signal pipe, the spare, files being read.
+constexpr rlim_t own_descriptors = 32;
+
+// Raises the soft limit of open files to the hard one; returns how many connections it leaves room
+// for, each taking one.
+std::size_t connections_within_descriptors() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return std::numeric_limits<std::size_t>::max();
+  if (limit.rlim_cur < limit.rlim_max) {
+    rlimit raised = limit;
+    raised.rlim_cur = std::min<rlim_t>(limit.rlim_max, rlim_t{1} << 20);
+    if (setrlimit(RLIMIT_NOFILE, &raised) == 0) limit = raised;
+  }
+  if (limit.rlim_cur == RLIM_INFINITY) return std::numeric_limits<std::size_t>::max();
+  return limit.rlim_cur > own_descriptors ? static_cast<std::size_t>(limit.rlim_cur - own_descriptors) : 0;
+}
+
+ServerOptions within_descriptors(ServerOptions options, std::optional<std::size_t>& lowered_from) {
+  std::size_t& max_connections = options.service.limits.max_connections;
+  const std::size_t room = connections_within_descriptors();
+  if (max_connections > room) {
+    lowered_from = max_connections;
+    max_connections = room;
+  }
+  return options;
+}
+
+}  // namespace
+
+Server::Server(ServerOptions options) {
+  std::optional<std::size_t> lowered_from;
+  state_ = std::make_shared<State>(within_descriptors(std::move(options), lowered_from));
+  if (lowered_from) {
+    log(*state_, LogLevel::warning,
+        "max_connections " + std::to_string(*lowered_from) + " is beyond the open-file limit: serving at most " +
+            std::to_string(state_->limits().max_connections));
+  }
+}
 
 Server::~Server() = default;
 
@@ -247,8 +380,10 @@ void Server::run() {
   const unsigned threads = state_->options.threads > 0 ? state_->options.threads : std::max(1u, std::thread::hardware_concurrency());
   state_->threads = threads;
   state_->long_work.emplace(std::max(1u, threads - 1));
-  asio::co_spawn(state_->io, accept_loop(state_, state_->tcp_acceptor, serve_tcp), asio::detached);
-  asio::co_spawn(state_->io, accept_loop(state_, state_->http_acceptor, http_session), asio::detached);
+  asio::co_spawn(state_->io, accept_loop(state_, state_->tcp_acceptor, serve_tcp, overloaded_line("out of file descriptors")),
+                 asio::detached);
+  asio::co_spawn(state_->io, accept_loop(state_, state_->http_acceptor, http_session, busy_response("out of file descriptors")),
+                 asio::detached);
   asio::co_spawn(state_->io, shut_down_on_signal(state_), asio::detached);
   log(*state_, LogLevel::info,
       "serving on " + state_->options.host + " with " + std::to_string(threads) + " threads");

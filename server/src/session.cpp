@@ -14,7 +14,6 @@
 #include <vector>
 
 #include <boost/asio.hpp>
-#include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/websocket.hpp>
 
 namespace strider::server {
@@ -35,6 +34,11 @@ auto with_error(error_code& ec) { return asio::redirect_error(asio::use_awaitabl
 Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
 
 constexpr auto late_tick = std::chrono::milliseconds(5);
+// A connection's run of brief requests gives the other connections' work (stream ticks above all) a
+// turn of its thread this often.
+constexpr auto work_slice = std::chrono::microseconds(500);
+// A request text this long may take milliseconds to read alone, so it is read in a long-work turn.
+constexpr std::size_t large_request_bytes = 64 * 1024;
 constexpr auto slow_reader_grace = std::chrono::seconds(1);  // to send a slow reader its closed events
 
 enum class Payload { text, binary };
@@ -59,6 +63,7 @@ struct StreamState {
 
   std::uint32_t id;
   std::unique_ptr<protocol::WalkStream> stream;
+  std::size_t charged_bytes = 0;  // of the server's memory budget
   std::uint64_t next_frame;
   Clock::time_point first_due;  // when the first frame was due: when the stream's ticks began
   std::string pending;          // the newest frame, waiting for the writer while `queued`
@@ -104,10 +109,10 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
         last_activity_(Clock::now()) {}
   ~Session() override = default;
 
-  // Serves the connection until it ends.
-  awaitable<void> run() {
+  // Serves the connection, counted by `connection`, until it ends.
+  awaitable<void> run(Connection& connection) {
     const std::shared_ptr<Session> self = shared_from_this();
-    const Connection connection(*state_, [weak = weak_from_this(), executor = executor_] {
+    connection.on_shutdown([weak = weak_from_this(), executor = executor_] {
       asio::post(executor, [weak] {
         if (const auto session = weak.lock()) session->wind_down(Ending::shutdown);
       });
@@ -126,9 +131,12 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
 
   std::size_t stream_count() const override { return streams_.size(); }
 
-  std::uint32_t start(std::unique_ptr<protocol::WalkStream> walk) override {
+  std::optional<std::uint32_t> start(std::unique_ptr<protocol::WalkStream> walk) override {
+    const std::size_t bytes = walk->memory_bytes();
+    if (!state_->charge_stream(bytes)) return std::nullopt;
     const std::uint32_t id = state_->next_stream++;
     auto stream = std::make_shared<StreamState>(executor_, id, std::move(walk));
+    stream->charged_bytes = bytes;
     streams_.emplace(id, stream);
     state_->metrics.stream_started();
     asio::co_spawn(executor_,
@@ -165,60 +173,39 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   State& state() { return *state_; }
   bool winding_down() const { return ending_.has_value(); }
 
-  std::string answer(std::string_view request) {
+  // Answers one request's text. A large text is read, and a request that may work long answered, in
+  // a turn of the long-work gate; the latter is refused while the server's memory budget is spent.
+  awaitable<std::string> answer(std::string_view text) {
+    std::optional<WorkGate::Turn> turn;
+    if (text.size() > large_request_bytes) turn.emplace(co_await long_work_turn());
+    protocol::Request request = state_->service.read(text);
+    if (request.may_work_long()) {
+      if (!turn) turn.emplace(co_await long_work_turn());
+      if (state_->memory_spent()) {
+        co_return state_->refuse(request, "the server's streams and queued bytes hold its memory budget (max_memory_bytes); try again later");
+      }
+    }
+    const bool changes_streams = request.op() == "stream.update";
+    std::string reply = state_->answer(std::move(request), this);
+    if (changes_streams) recharge_streams();
     last_activity_ = Clock::now();
-    return state_->answer(request, this);
+    co_return reply;
   }
 
-  // A turn of the long-work gate when any of `requests` may work long; none otherwise.
-  template <class Requests>
-  awaitable<std::optional<WorkGate::Turn>> turn_for(const Requests& requests) {
-    if (std::none_of(std::begin(requests), std::end(requests), may_work_long)) co_return std::nullopt;
-    state_->metrics.long_request_waiting(1);
-    WorkGate::Turn turn = co_await state_->long_work->enter();
-    state_->metrics.long_request_waiting(-1);
-    co_return std::move(turn);
-  }
-
-  // The replies to pipelined requests, in order, one per line. A long run of requests that change
-  // nothing (no humanoid.load or .unload, no stream operation) is answered on two threads: the back
-  // half elsewhere in the pool while this strand answers the front half. Lines that may work long
-  // are answered in a turn of the long-work gate.
+  // The replies to pipelined requests, in order, one per line. They are answered on this connection's
+  // strand, which gives its thread to others' work every work_slice, so that a long batch of brief
+  // requests keeps one thread only now and then.
   awaitable<std::string> answer_all(const std::vector<std::string_view>& lines) {
-    const std::optional<WorkGate::Turn> turn = co_await turn_for(lines);
-    constexpr std::size_t worth_sharing = 16;
-    const auto changes_something = [](std::string_view line) {
-      return line.find("humanoid.load") != std::string_view::npos || line.find("humanoid.unload") != std::string_view::npos ||
-             line.find("stream") != std::string_view::npos;
-    };
-    std::size_t shared_from = lines.size();
-    if (lines.size() >= worth_sharing && state_->threads > 1 && !turn &&
-        std::none_of(lines.begin(), lines.end(), changes_something)) {
-      shared_from = lines.size() / 2;
-    }
-    std::vector<std::string> back(lines.size() - shared_from);
-    bool back_done = back.empty();
-    Signal back_finished(executor_);
-    if (!back.empty()) {
-      asio::post(state_->io, [&] {
-        for (std::size_t i = 0; i < back.size(); ++i) back[i] = state_->answer(lines[shared_from + i], nullptr);
-        asio::post(executor_, [&] {
-          back_done = true;
-          back_finished.notify();
-        });
-      });
-    }
     std::string replies;
-    for (std::size_t i = 0; i < shared_from; ++i) {
+    auto slice_began = Clock::now();
+    for (std::size_t i = 0; i < lines.size(); ++i) {
       if (i > 0) replies.push_back('\n');
-      replies.append(answer(lines[i]));
+      replies.append(co_await answer(lines[i]));
+      if (Clock::now() - slice_began > work_slice) {
+        co_await asio::post(executor_, asio::use_awaitable);
+        slice_began = Clock::now();
+      }
     }
-    while (!back_done) co_await back_finished.wait();
-    for (const std::string& answered : back) {
-      if (!replies.empty()) replies.push_back('\n');
-      replies.append(answered);
-    }
-    last_activity_ = Clock::now();
     co_return replies;
   }
 
@@ -258,6 +245,23 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   }
 
  private:
+  awaitable<WorkGate::Turn> long_work_turn() {
+    state_->metrics.long_request_waiting(1);
+    WorkGate::Turn turn = co_await state_->long_work->enter();
+    state_->metrics.long_request_waiting(-1);
+    co_return turn;
+  }
+
+  // After a change of streams' walks: what they hold, charged anew (running streams keep going,
+  // whatever the budget).
+  void recharge_streams() {
+    for (auto& [id, stream] : streams_) {
+      const std::size_t bytes = stream->stream->memory_bytes();
+      state_->metrics.stream_memory(static_cast<std::int64_t>(bytes) - static_cast<std::int64_t>(stream->charged_bytes));
+      stream->charged_bytes = bytes;
+    }
+  }
+
   void enqueue(Outgoing outgoing) {
     if (!behind_since_) behind_since_ = Clock::now();
     queue_.push_back(std::move(outgoing));
@@ -296,13 +300,11 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
         StreamState& stream = *next.frame;
         stream.writing.swap(stream.pending);
         stream.queued = false;
+        ++stream.sent;  // from now on: a stream that ends while it is written counts it (its client gets it)
         const bool binary = stream.stream->encoding() == protocol::FrameEncoding::binary;
         ec = co_await write(stream.writing, binary ? Payload::binary : Payload::text);
         queued(-static_cast<std::int64_t>(stream.writing.size()));
-        if (!ec) {
-          ++stream.sent;
-          state_->metrics.frame_sent();
-        }
+        if (!ec) state_->metrics.frame_sent();
       } else {
         ec = co_await write(next.text, Payload::text);
         reply_bytes_ -= next.text.size();
@@ -397,6 +399,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
     stream.ticker.cancel();
     if (reason) send(protocol::stream_closed_event(stream.id, *reason, stream.totals()));
     state_->metrics.stream_ended();
+    state_->metrics.stream_memory(-static_cast<std::int64_t>(stream.charged_bytes));
     last_activity_ = Clock::now();
     const std::uint32_t id = stream.id;
     streams_.erase(id);  // may destroy `stream`
@@ -458,11 +461,6 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   Clock::time_point last_activity_;
 };
 
-std::string error_reply(std::string_view code, std::string_view message) {
-  std::string reply = R"({"id":null,"ok":false,"error":{"code":")";
-  reply.append(code).append(R"(","message":")").append(message).append(R"("}})");
-  return reply;
-}
 
 class TcpSession final : public Session {
  public:
@@ -548,28 +546,42 @@ class WebSocketSession final : public Session {
 
  private:
   awaitable<void> read_requests() override {
+    const std::size_t limit = state().limits().max_message_bytes;
+    beast::flat_buffer buffer;
     while (co_await wait_for_room()) {
-      beast::flat_buffer buffer;
       error_code ec;
-      co_await ws_.async_read(buffer, with_error(ec));
+      const bool whole = co_await read_message(buffer, limit, ec);
       if (ec) {
         if (ec != websocket::error::closed && ec != asio::error::operation_aborted && !winding_down()) {
           log(state(), LogLevel::debug, "WebSocket connection ended: " + ec.message());
         }
         co_return;
       }
-      if (!ws_.got_text()) {
+      if (!whole) {
+        log(state(), LogLevel::warning, "a WebSocket request over the message limit was refused");
+        send(error_reply("limit_exceeded", "a request message is over the limit of " + std::to_string(limit) + " bytes"));
+      } else if (!ws_.got_text()) {
         send(error_reply("bad_json", "requests are text messages"));
-        continue;
+      } else {
+        co_await reply(co_await answer(std::string_view(static_cast<const char*>(buffer.data().data()), buffer.size())));
       }
-      const std::string request = beast::buffers_to_string(buffer.data());
-      std::string answered;
-      {
-        const std::optional<WorkGate::Turn> turn = co_await turn_for(std::array{std::string_view(request)});
-        answered = answer(request);
-      }
-      co_await reply(std::move(answered));
     }
+  }
+
+  // Reads the next message into `buffer`; false when it is longer than `limit`, read to its end but
+  // not kept, so that the connection goes on with the next.
+  awaitable<bool> read_message(beast::flat_buffer& buffer, std::size_t limit, error_code& ec) {
+    buffer.clear();
+    bool whole = true;
+    do {
+      co_await ws_.async_read_some(buffer, limit + 1 - buffer.size(), with_error(ec));
+      if (ec) co_return false;
+      if (buffer.size() > limit) {
+        whole = false;
+        buffer.clear();
+      }
+    } while (!ws_.is_message_done());
+    co_return whole;
   }
 
   awaitable<error_code> write(std::string_view message, Payload payload) override {
@@ -598,28 +610,37 @@ class WebSocketSession final : public Session {
 
 }  // namespace
 
+std::string error_reply(std::string_view code, std::string_view message) {
+  std::string reply = R"({"id":null,"ok":false,"error":{"code":")";
+  reply.append(code).append(R"(","message":")").append(message).append(R"("}})");
+  return reply;
+}
+
 awaitable<void> serve_tcp(std::shared_ptr<State> state, tcp::socket socket) {
-  if (state->connections >= state->limits().max_connections) {
+  if (state->connections >= state->limits().max_connections || state->shutting_down) {
     error_code ec;
-    const std::string refusal = error_reply("overloaded", "too many connections") + "\n";
+    const std::string refusal = overloaded_line(state->shutting_down ? "shutting down" : "too many connections");
+    state->metrics.connection_refused();
     co_await asio::async_write(socket, asio::buffer(refusal), with_error(ec));
     log(*state, LogLevel::warning, "connection limit reached: refused a TCP client");
     co_return;
   }
-  co_await std::make_shared<TcpSession>(std::move(state), std::move(socket))->run();
+  Connection connection(*state);
+  co_await std::make_shared<TcpSession>(std::move(state), std::move(socket))->run(connection);
 }
 
-awaitable<void> serve_websocket(std::shared_ptr<State> state, beast::tcp_stream stream, http::request<http::string_body> request) {
+awaitable<void> serve_websocket(std::shared_ptr<State> state, Connection& connection, beast::tcp_stream stream,
+                                http::request<http::string_body> request) {
   websocket::stream<beast::tcp_stream> ws(std::move(stream));
   beast::get_lowest_layer(ws).expires_never();
   websocket::stream_base::timeout timeout = websocket::stream_base::timeout::suggested(beast::role_type::server);
   timeout.keep_alive_pings = true;  // a client that only reads a stream sends nothing, but answers pings
   ws.set_option(timeout);
-  ws.read_message_max(state->limits().max_message_bytes);
+  ws.read_message_max(0);  // no limit of Beast's: read_message() keeps max_message_bytes, and answers it
   error_code ec;
   co_await ws.async_accept(request, with_error(ec));
   if (ec) co_return;
-  co_await std::make_shared<WebSocketSession>(std::move(state), std::move(ws))->run();
+  co_await std::make_shared<WebSocketSession>(std::move(state), std::move(ws))->run(connection);
 }
 
 }  // namespace strider::server

@@ -6,6 +6,8 @@
 // drop, seen as a sequence gap), and a connection that stays behind for slow_reader_seconds is closed.
 
 #include <memory>
+#include <string>
+#include <string_view>
 
 #include <boost/asio/awaitable.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -17,11 +19,18 @@
 
 namespace strider::server {
 
+// An error reply of the transport's own, with a null id: {"id":null,"ok":false,"error":{...}}.
+std::string error_reply(std::string_view code, std::string_view message);
+// The line refusing a TCP client that the server cannot take on, saying why.
+inline std::string overloaded_line(std::string_view why) { return error_reply("overloaded", why) + "\n"; }
+
 // Newline-delimited JSON; binary frames are a 0x00 byte, their length (u32, little-endian) and bytes.
 boost::asio::awaitable<void> serve_tcp(std::shared_ptr<Server::State> state, boost::asio::ip::tcp::socket socket);
 
 // One request per text message, a reply or event per text message, a binary frame per binary message.
-boost::asio::awaitable<void> serve_websocket(std::shared_ptr<Server::State> state, boost::beast::tcp_stream stream,
+// The HTTP connection upgraded, counted by `connection`.
+boost::asio::awaitable<void> serve_websocket(std::shared_ptr<Server::State> state, Connection& connection,
+                                             boost::beast::tcp_stream stream,
                                              boost::beast::http::request<boost::beast::http::string_body> request);
 
 }  // namespace strider::server
