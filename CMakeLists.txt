@@ -4,6 +4,7 @@ project(strider VERSION 0.1.0 DESCRIPTION "Networked humanoid motion server" LAN
 option(STRIDER_BUILD_TESTS "Build the Catch2 tests" ON)
 option(STRIDER_BUILD_BENCH "Build the benchmarks (needs Orocos KDL)" OFF)
 option(STRIDER_FUZZ "Build the fuzz targets as libFuzzer binaries (clang only; see fuzz/run)" OFF)
+include(cmake/Sanitizers.cmake)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -12,6 +13,8 @@ endif()
 # Warnings as a target that every project target links, not as global flags.
 add_library(strider_warnings INTERFACE)
 target_compile_options(strider_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# The sanitizers of STRIDER_SANITIZE (none by default) come with the warnings, to every target.
+target_link_libraries(strider_warnings INTERFACE strider::sanitizers)
 add_library(strider::warnings ALIAS strider_warnings)
 
 # A fuzzer is guided by the coverage of the code it calls, so every library is instrumented: the one

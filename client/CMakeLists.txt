@@ -13,6 +13,8 @@ target_include_directories(strider_client PUBLIC
 target_link_libraries(strider_client
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE Boost::headers Threads::Threads $<BUILD_INTERFACE:strider::warnings>)
+# A sanitized build's installed library needs the sanitizers' runtime in its users' links.
+target_link_options(strider_client INTERFACE "$<INSTALL_INTERFACE:${STRIDER_SANITIZER_FLAGS}>")
 set_target_properties(strider_client PROPERTIES OUTPUT_NAME strider_client EXPORT_NAME client POSITION_INDEPENDENT_CODE ON)
 
 include(GNUInstallDirs)
