@@ -1,6 +1,9 @@
 find_package(Catch2 2.13 REQUIRED)
 include(Catch)
 
+# The label `threads` marks the tests that run threads: in one process, or in a striderd they start
+# (the striderd of this build). scripts/sanitize.sh runs them under ThreadSanitizer.
+
 add_library(strider_test_main OBJECT test_main.cpp)
 target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
 
@@ -43,7 +46,7 @@ target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol
   nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
 target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-catch_discover_tests(protocol_tests)
+catch_discover_tests(protocol_tests PROPERTIES LABELS threads)
 
 # Replaces global operator new to count allocations, so it is a program of its own.
 add_executable(no_allocation_tests no_allocation_test.cpp)
@@ -83,14 +86,15 @@ set_tests_properties(striderd_traffic_log_cleared PROPERTIES FIXTURES_SETUP stri
 catch_discover_tests(striderd_tests TEST_SPEC "~[alone]" PROPERTIES
   ENVIRONMENT "STRIDER_TRAFFIC_LOG=${STRIDER_TRAFFIC_LOG}"
   FIXTURES_REQUIRED striderd_traffic_cleared
-  FIXTURES_SETUP striderd_traffic)
+  FIXTURES_SETUP striderd_traffic
+  LABELS threads)
 # Tests tagged [alone] load every core for seconds, which would starve the others' streams: run by
 # themselves.
 add_test(NAME striderd_tests_that_load_every_core COMMAND striderd_tests "[alone]")
-set_tests_properties(striderd_tests_that_load_every_core PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(striderd_tests_that_load_every_core PROPERTIES RUN_SERIAL TRUE LABELS threads)
 add_test(NAME striderd_traffic_matches_schemas
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/proto/check_traffic.py "${STRIDER_TRAFFIC_LOG}")
-set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIRED striderd_traffic)
+set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIRED striderd_traffic LABELS threads)
 
 # Hostile clients against the real striderd while two healthy streams count their frames: each
 # test alone, since their rates are measured.
@@ -106,7 +110,7 @@ add_executable(client_tests client/client_test.cpp)
 target_link_libraries(client_tests PRIVATE strider_test_main strider::client Boost::headers Threads::Threads strider::warnings)
 target_compile_definitions(client_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
 add_dependencies(client_tests striderd)
-catch_discover_tests(client_tests)
+catch_discover_tests(client_tests PROPERTIES LABELS threads)
 
 # A user's project built against the installed package (find_package(strider), strider::client).
 add_test(NAME client_package_builds_a_consumer
@@ -129,6 +133,8 @@ add_test(NAME strider_load_reports_the_load
 add_test(NAME python_client_example_runs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/python_example_test.sh $<TARGET_FILE:striderd>
           ${PROJECT_SOURCE_DIR}/client-examples/python/pose_and_stream.py)
+set_tests_properties(client_package_builds_a_consumer installed_striderd_serves_the_installed_viewer
+  client_examples_run strider_load_reports_the_load python_client_example_runs PROPERTIES LABELS threads)
 
 # The web viewer in headless Chromium (Debian's chromium; playwright-core from the npm registry,
 # pinned by tests/web/package-lock.json), served by a striderd on free ports. The screenshot it
