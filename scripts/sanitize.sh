@@ -59,9 +59,17 @@ failed=0
 setarch -R ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" --timeout 300 \
   --repeat until-pass:3 "${ctest_args[@]}" || failed=1
 
+# UndefinedBehaviorSanitizer built with AddressSanitizer writes to stderr whatever log_path says
+# (gcc 12): its reports are found in the tests' output, which ctest keeps, passing tests' too.
+if grep -E -A16 ': runtime error: |ERROR: (Address|Leak)Sanitizer|WARNING: ThreadSanitizer' \
+     "$build/Testing/Temporary/LastTest.log" >"$reports/in-test-output"; then
+  echo "scripts/sanitize.sh $mode: reports in the tests' output" >&2
+else
+  rm "$reports/in-test-output"
+fi
 if compgen -G "$reports/*" >/dev/null; then
   cat "$reports"/*
-  echo "scripts/sanitize.sh $mode: $(ls "$reports" | wc -l) sanitizer reports, in $reports" >&2
+  echo "scripts/sanitize.sh $mode: sanitizer reports, kept in $reports" >&2
   failed=1
 fi
 exit "$failed"
