@@ -161,10 +161,10 @@ TEST_CASE("striderd serves liveness, readiness and metrics", "[server]") {
   TcpClient tcp(daemon.tcp_port());
   tcp.call({{"op", "server.info"}});
   tcp.call({{"op", "humanoid.describe"}, {"humanoid", "Nobody"}});
+  const std::string metrics = get(daemon.http_port(), "/metrics").body();  // first: no other HTTP connection yet
   CHECK(get(daemon.http_port(), "/livez").result() == http::status::ok);
   CHECK(get(daemon.http_port(), "/readyz").result() == http::status::ok);
   CHECK(get(daemon.http_port(), "/nothing").result() == http::status::not_found);
-  const std::string metrics = get(daemon.http_port(), "/metrics").body();
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_requests_total{op=\"server.info\",outcome=\"ok\"} 1"));
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_requests_total{op=\"humanoid.describe\",outcome=\"not_found\"} 1"));
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_request_duration_seconds_count 2"));
