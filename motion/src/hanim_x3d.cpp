@@ -170,6 +170,15 @@ std::string plural(int count, const std::string& noun) {
   return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
 }
 
+// Visits an element's children in order; the first problem ends the visit.
+template <class Visit>
+std::optional<ModelError> visit_children(const tinyxml2::XMLElement& element, Visit visit) {
+  for (const tinyxml2::XMLElement* child = element.FirstChildElement(); child; child = child->NextSiblingElement()) {
+    if (auto problem = visit(*child)) return problem;
+  }
+  return std::nullopt;
+}
+
 class Reader {
  public:
   Reader(std::string label, const FileFrame& frame) : label_(std::move(label)), file_frame_(file_placement(frame)) {}
@@ -237,10 +246,7 @@ class Reader {
       if (auto problem = read_transform(group, fields)) return problem;
       inner = place.of(fields.placement());
     }
-    for (const XMLElement* child = group.FirstChildElement(); child; child = child->NextSiblingElement()) {
-      if (auto problem = visit(*child, inner)) return problem;
-    }
-    return std::nullopt;
+    return visit_children(group, [&](const XMLElement& child) { return visit(child, inner); });
   }
 
   std::optional<ModelError> read_humanoid(const XMLElement& element, const Placement& place) {
@@ -257,10 +263,7 @@ class Reader {
     out_->name = attribute(element, "name");
     out_->author = author_in(attribute(element, "info"));
     out_->centre = inner(fields.center);
-    for (const XMLElement* child = element.FirstChildElement(); child; child = child->NextSiblingElement()) {
-      if (auto problem = visit_humanoid_child(*child, inner)) return problem;
-    }
-    return std::nullopt;
+    return visit_children(element, [&](const XMLElement& child) { return visit_humanoid_child(child, inner); });
   }
 
   // A node in one of the humanoid's fields: the skeleton, the lists of references, the skin, ...
@@ -307,10 +310,7 @@ class Reader {
     out.centre = place(fields.center);
     if (!fields.is_identity_pose()) ++posed_joints_;
     if (auto problem = read_limits(element, place.linear, out.limits)) return problem;
-    for (const XMLElement* child = element.FirstChildElement(); child; child = child->NextSiblingElement()) {
-      if (auto problem = visit_skeleton_node(*child, place, out)) return problem;
-    }
-    return std::nullopt;
+    return visit_children(element, [&](const XMLElement& child) { return visit_skeleton_node(child, place, out); });
   }
 
   std::optional<ModelError> read_segment(const XMLElement& element, const Placement& place, RawJoint& joint) {
@@ -324,10 +324,7 @@ class Reader {
       segment.mass = mass[0];
     }
     joint.segments.push_back(std::move(segment));
-    for (const XMLElement* child = element.FirstChildElement(); child; child = child->NextSiblingElement()) {
-      if (auto problem = visit_skeleton_node(*child, place, joint)) return problem;
-    }
-    return std::nullopt;
+    return visit_children(element, [&](const XMLElement& child) { return visit_skeleton_node(child, place, joint); });
   }
 
   std::optional<ModelError> read_site(const XMLElement& element, const Placement& place, RawJoint& joint) {

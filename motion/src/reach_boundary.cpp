@@ -526,7 +526,8 @@ class Search {
   Direction reach_phase_direction_;
   std::array<Stretches, max_arcs> near_;
   std::array<double, max_arcs> near_for_{};  // the best squared distance near_ was found for
-  static constexpr std::size_t grid_size = 64;  // the grid's spacing, 2 pi / 64, is below max_sample_spacing
+  static constexpr std::size_t grid_size = 64;
+  static_assert(2.0 * pi / grid_size <= max_sample_spacing);
   static const std::array<Direction, grid_size> grid_;
   std::array<Sample, 256> samples_;
   std::array<Direction, 8> probes_;

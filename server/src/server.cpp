@@ -119,10 +119,6 @@ std::string busy_response(std::string_view why) {
          std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
 }
 
-std::chrono::steady_clock::duration seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
-}
-
 // Waits up to idle_timeout_seconds for the next request of a kept-alive connection to begin; false
 // when it does not (or the connection ends).
 awaitable<bool> next_request_begins(State& state, beast::tcp_stream& stream, beast::flat_buffer& buffer) {

@@ -31,8 +31,6 @@ using State = Server::State;
 
 auto with_error(error_code& ec) { return asio::redirect_error(asio::use_awaitable, ec); }
 
-Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
-
 constexpr auto late_tick = std::chrono::milliseconds(5);
 // A connection's run of brief requests gives the other connections' work (stream ticks above all) a
 // turn of its thread this often.

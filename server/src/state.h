@@ -23,6 +23,11 @@
 
 namespace strider::server {
 
+// A limit given in seconds (ServerLimits), as a duration of the clock that the server's timers use.
+inline std::chrono::steady_clock::duration seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
+}
+
 struct Server::State {
   explicit State(ServerOptions o)
       : options(std::move(o)), service(options.service), metrics(options.service.limits.max_memory_bytes) {}
