@@ -101,7 +101,8 @@ set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIR
 add_executable(striderd_hardening_tests server/hardening_test.cpp)
 target_link_libraries(striderd_hardening_tests PRIVATE strider_test_main Boost::headers Threads::Threads
                                                        nlohmann_json::nlohmann_json strider::warnings)
-target_compile_definitions(striderd_hardening_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
+target_compile_definitions(striderd_hardening_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>"
+                                                           $<$<BOOL:${STRIDER_SANITIZE}>:STRIDER_SANITIZED>)
 add_dependencies(striderd_hardening_tests striderd)
 catch_discover_tests(striderd_hardening_tests TEST_PREFIX "hardening: " PROPERTIES RUN_SERIAL TRUE)
 

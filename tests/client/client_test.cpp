@@ -123,25 +123,30 @@ TEST_CASE("a refused request is a ServerError with the server's code and field",
 TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
   Daemon daemon;
   Client client(ws_of(daemon));
-  const Json request = {{"fps", 60}, {"frames", 3}, {"start_frame", 30}, {"positions", true}, {"characters", walkers(2)}};
+  const Json request = {{"fps", 60}, {"frames", 6}, {"start_frame", 30}, {"positions", true}, {"characters", walkers(2)}};
   client.call("gait.stream", request);
   Json binary_request = request;
   binary_request["encoding"] = "binary";
   client.call("gait.stream", binary_request);
   std::map<std::uint64_t, Frame> json_frames;
   std::map<std::uint64_t, Frame> binary_frames;
-  Json closed;
+  std::uint64_t dropped[2] = {0, 0};  // a late tick on a busy machine may drop a frame; it is counted
   for (int ended = 0; ended < 2;) {
+    Json closed;
     std::optional<Frame> frame = client.next_frame(&closed);
     if (!frame) {
+      dropped[closed.at("stream").get<int>() - 1] = closed.at("frames_dropped").get<std::uint64_t>();
       ++ended;
       continue;
     }
     (frame->stream == 1 ? json_frames : binary_frames)[frame->seq] = *frame;
   }
-  REQUIRE(json_frames.size() == 3);
-  REQUIRE(binary_frames.size() == 3);
+  REQUIRE(json_frames.size() + dropped[0] == 6);
+  REQUIRE(binary_frames.size() + dropped[1] == 6);
+  std::size_t compared = 0;
   for (const auto& [seq, frame] : json_frames) {
+    if (!binary_frames.count(seq)) continue;
+    ++compared;
     const Frame& other = binary_frames.at(seq);
     CHECK(frame.time == Approx(seq / 60.0));
     REQUIRE(other.characters.size() == 2);
@@ -164,6 +169,7 @@ TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
       CHECK(contacts[1].point[1] == Approx(frame.characters[c].positions[5][1]).margin(1e-6));
     }
   }
+  CHECK(compared > 0);
 }
 
 TEST_CASE("header-only decoding gives each frame's stream, number and time and no poses", "[client]") {
@@ -228,12 +234,21 @@ TEST_CASE("a stream resumes across a server restart with no gap and no duplicate
   CHECK(first->stop() == 0);  // every stream ends "shutdown"
   first.reset();
   const Daemon second(on_port);
-  while (auto frame = stream.next()) resumed.push_back(*frame);
+  // The frames the first server sent before it stopped come first; then the second server's, from
+  // the frame after the last one received (whose first tick may be late and drop it).
+  std::size_t first_resumed = 0;
+  std::uint64_t resumed_at = 0;
+  while (auto frame = stream.next()) {
+    if (first_resumed == 0 && stream.reconnects() > 0) {
+      first_resumed = resumed.size();
+      resumed_at = stream.started().at("start_frame").get<std::uint64_t>();
+    }
+    resumed.push_back(*frame);
+  }
   CHECK(stream.reconnects() >= 1);
-  REQUIRE(resumed.size() > 30);
-  // The resumed stream starts at the next frame; its first tick may be late and drop it.
-  CHECK(stream.started().at("start_frame") == resumed[29].seq + 1);
-  CHECK(resumed[30].seq >= resumed[29].seq + 1);
+  REQUIRE(first_resumed >= 30);
+  CHECK(resumed_at == resumed[first_resumed - 1].seq + 1);
+  CHECK(resumed[first_resumed].seq >= resumed_at);
   CHECK(resumed.back().seq == 89);
   for (std::size_t i = 1; i < resumed.size(); ++i) CHECK(resumed[i].seq > resumed[i - 1].seq);
   for (const Frame& frame : resumed) {

@@ -57,6 +57,17 @@ class CountedStream {
   std::thread reader_;
 };
 
+#ifdef STRIDER_SANITIZED
+constexpr bool sanitized = true;
+#else
+constexpr bool sanitized = false;
+#endif
+// A sanitized striderd does each request's work 10 to 40 times as slowly, longer than a frame, so a
+// tick queued behind one is late by whole frames and skips them: a lower bar, still far above a
+// stall, and less of the work that takes minutes there.
+constexpr double kept_fraction = sanitized ? 0.5 : 0.8;
+constexpr int pipelined_requests = sanitized ? 1000 : 5000;
+
 // Two healthy clients, each with a stream: one over TCP, one over WebSocket.
 class HealthyStreams {
  public:
@@ -72,15 +83,15 @@ class HealthyStreams {
     for (const auto& stream : streams_) counted_at_start_.push_back(stream->frames());
   }
 
-  // Both streams sent at least 80% of the frames due since they began (a late tick or two count
-  // as frames: the server skips none unless a whole frame late).
+  // Both streams sent at least kept_fraction of the frames due since they began (a late tick or
+  // two count as frames: the server skips none unless a whole frame late).
   void check_kept_their_rate() const {
     const double seconds = std::chrono::duration<double>(Clock::now() - began_).count();
     const double due = seconds * healthy_fps;
     for (std::size_t i = 0; i < streams_.size(); ++i) {
       const auto received = static_cast<double>(streams_[i]->frames() - counted_at_start_[i]);
       INFO("stream " << i << ": " << received << " frames in " << seconds << " s");
-      CHECK(received >= 0.8 * due - 2.0);
+      CHECK(received >= kept_fraction * due - 2.0);
     }
   }
 
@@ -229,7 +240,7 @@ TEST_CASE("a stream started in a pipelined batch is served, the batch answered i
   }
 }
 
-TEST_CASE("a connection pipelining 5,000 requests gets every reply in order, and streams go on", "[hardening][alone]") {
+TEST_CASE("a connection pipelining thousands of requests gets every reply in order, and streams go on", "[hardening][alone]") {
   Daemon daemon({"--threads", "2"});
   const HealthyStreams healthy(daemon);
   std::vector<std::thread> pipeliners;
@@ -237,12 +248,14 @@ TEST_CASE("a connection pipelining 5,000 requests gets every reply in order, and
     pipeliners.emplace_back([port = daemon.tcp_port()] {
       TcpClient client(port);
       std::string batch;
-      for (int i = 0; i < 5000; ++i) batch += json({{"id", i}, {"op", "humanoid.describe"}, {"humanoid", "Little"}}).dump() + "\n";
+      for (int i = 0; i < pipelined_requests; ++i) {
+        batch += json({{"id", i}, {"op", "humanoid.describe"}, {"humanoid", "Little"}}).dump() + "\n";
+      }
       std::thread writer([&] { client.send(batch); });
       int in_order = 0;
-      for (int i = 0; i < 5000; ++i) in_order += client.read()["id"] == i ? 1 : 0;
+      for (int i = 0; i < pipelined_requests; ++i) in_order += client.read()["id"] == i ? 1 : 0;
       writer.join();
-      CHECK(in_order == 5000);
+      CHECK(in_order == pipelined_requests);
     });
   }
   for (std::thread& pipeliner : pipeliners) pipeliner.join();
@@ -280,11 +293,14 @@ TEST_CASE("out of file descriptors, clients past the room get overloaded and the
 
 TEST_CASE("past the memory budget new streams are overloaded, running ones keep going, and /metrics shows it",
           "[hardening]") {
-  Daemon daemon({"--max-memory-bytes", "40000000"});
+  // Some six streams of the crowd fit in the budget (a walk holds some 20 KB).
+  const std::string budget = sanitized ? "8000000" : "40000000";
+  const int crowd_size = sanitized ? 60 : 300;
+  Daemon daemon({"--max-memory-bytes", budget});
   const HealthyStreams healthy(daemon);
   TcpClient client(daemon.tcp_port());
   json crowd = json::array();
-  for (int i = 0; i < 300; ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
+  for (int i = 0; i < crowd_size; ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
   json request = stream_request(1, crowd);
   std::vector<std::uint32_t> started;
   json refused;
@@ -301,7 +317,7 @@ TEST_CASE("past the memory budget new streams are overloaded, running ones keep 
   CHECK(refused["error"]["code"] == "overloaded");
   CHECK_FALSE(started.empty());
   const std::string metrics = get(daemon.http_port(), "/metrics").body();
-  CHECK_THAT(metrics, Catch::Matchers::Contains("strider_memory_budget_bytes 40000000"));
+  CHECK_THAT(metrics, Catch::Matchers::Contains("strider_memory_budget_bytes " + budget));
   CHECK_THAT(metrics, Catch::Matchers::Contains("strider_requests_total{op=\"gait.stream\",outcome=\"overloaded\"}"));
   CHECK_THAT(metrics, !Catch::Matchers::Contains("strider_stream_memory_bytes 0\n"));
   // Brief requests are still answered; a stopped stream frees its room.

@@ -83,8 +83,12 @@ async function main() {
   const page = await browser.newPage({ viewport: { width: 1100, height: 700 } });
   const pageErrors = [];
   page.on('pageerror', (error) => pageErrors.push(error.message));
+  // While the test has the server stopped, the page's attempts to reconnect are refused, and
+  // Chromium logs each: those are expected, any other error is not.
+  let serverStopped = false;
   page.on('console', (message) => {
-    if (message.type() === 'error') pageErrors.push(message.text());
+    const refused = serverStopped && /WebSocket connection to .* failed: .*ERR_CONNECTION_REFUSED/.test(message.text());
+    if (message.type() === 'error' && !refused) pageErrors.push(message.text());
   });
   try {
     await page.goto(url);
@@ -174,11 +178,13 @@ async function main() {
       `a click places a hand goal, solved every frame (reached ${ik.reached}, residual ${ik.residual.toFixed(3)})`);
 
     const beforeRestart = await page.evaluate(() => ({ ...window.strider }));
+    serverStopped = true;
     await stopStriderd(server);
     await page.waitForFunction(() => !window.strider.connected, null, { timeout: 5000 });
     ({ server } = await startStriderd(httpPort));
     await page.waitForFunction((seq) => window.strider.connected && window.strider.lastSeq > seq + 30, beforeRestart.lastSeq,
       { timeout: 15000 });
+    serverStopped = false;
     const resumed = await page.evaluate(() => window.strider.starts[window.strider.starts.length - 1]);
     check(resumed.lastSeqBefore >= beforeRestart.lastSeq && resumed.startFrame === resumed.lastSeqBefore + 1 &&
       resumed.firstSeq === resumed.startFrame,
