@@ -7,6 +7,12 @@ include(Catch)
 add_library(strider_test_main OBJECT test_main.cpp)
 target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
 
+# Sanitized programs run 10 to 40 times as slowly: tests that search densely or load the server
+# heavily ask less of them there (the normal build runs them in full).
+if(STRIDER_SANITIZE)
+  add_compile_definitions(STRIDER_SANITIZED)
+endif()
+
 add_executable(motion_tests
   motion/bvh_test.cpp
   motion/clip_test.cpp
@@ -101,8 +107,7 @@ set_tests_properties(striderd_traffic_matches_schemas PROPERTIES FIXTURES_REQUIR
 add_executable(striderd_hardening_tests server/hardening_test.cpp)
 target_link_libraries(striderd_hardening_tests PRIVATE strider_test_main Boost::headers Threads::Threads
                                                        nlohmann_json::nlohmann_json strider::warnings)
-target_compile_definitions(striderd_hardening_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>"
-                                                           $<$<BOOL:${STRIDER_SANITIZE}>:STRIDER_SANITIZED>)
+target_compile_definitions(striderd_hardening_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
 add_dependencies(striderd_hardening_tests striderd)
 catch_discover_tests(striderd_hardening_tests TEST_PREFIX "hardening: " PROPERTIES RUN_SERIAL TRUE)
 

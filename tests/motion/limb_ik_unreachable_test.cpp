@@ -207,6 +207,11 @@ SharedSkeleton partly_limited_arm(const JointLimits& shoulder) {
 }  // namespace
 
 TEST_CASE("an unreachable goal gets the in-limit pose nearest it, as a dense search finds", "[limb][unreachable]") {
+#ifdef STRIDER_SANITIZED
+  constexpr int goals_per_kind = 50;  // the dense search takes minutes in a sanitized build
+#else
+  constexpr int goals_per_kind = 350;
+#endif
   const double height = little_humanoid()->body_height();
   std::mt19937_64 random(12);
   for (Limb limb : {Limb::left_arm, Limb::right_arm, Limb::left_leg, Limb::right_leg}) {
@@ -218,7 +223,7 @@ TEST_CASE("an unreachable goal gets the in-limit pose nearest it, as a dense sea
     int goals = 0;
     int farther = 0;
     for (Unreachable kind : {Unreachable::beyond_reach, Unreachable::inside_minimum_reach, Unreachable::where_limits_bind}) {
-      for (int found = 0; found < 350;) {
+      for (int found = 0; found < goals_per_kind;) {
         LimbGoal goal;
         goal.position = goal_of(kind, chain, random);
         LimbOptions options;

@@ -200,9 +200,9 @@ TEST_CASE("an operation named with JSON escapes is the operation: long work take
           "[hardening][alone]") {
   Daemon daemon({"--threads", "2"});
   const HealthyStreams healthy(daemon);
-  // Two crowds of 800 characters of their own walks, the operation's name escaped.
+  // Two crowds of characters of their own walks, the operation's name escaped.
   json crowd = json::array();
-  for (int i = 0; i < 800; ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
+  for (int i = 0; i < (sanitized ? 200 : 800); ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
   json request = stream_request(1, crowd);
   request["frames"] = 1;
   std::string text = request.dump();
