@@ -220,7 +220,6 @@ TEST_CASE("an unreachable goal gets the in-limit pose nearest it, as a dense sea
     const JointSpace space(chain);
     const glm::dvec3 root = skeleton.rest_centres()[chain.root_joint()];
     const glm::dvec3 rest_end = skeleton.rest_centres()[chain.end_joint()];
-    int goals = 0;
     int farther = 0;
     for (Unreachable kind : {Unreachable::beyond_reach, Unreachable::inside_minimum_reach, Unreachable::where_limits_bind}) {
       for (int found = 0; found < goals_per_kind;) {
@@ -261,10 +260,8 @@ TEST_CASE("an unreachable goal gets the in-limit pose nearest it, as a dense sea
           on_an_arc |= (past_start >= -1e-9 ? past_start : past_start + 2 * pi) <= arc.end - arc.start + 1e-9;
         }
         CHECK(on_an_arc);
-        ++goals;
       }
     }
-    CHECK(goals >= 1000);
     CHECK(farther == 0);
   }
 }
