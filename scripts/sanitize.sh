@@ -15,7 +15,7 @@ case $mode in
     build=build-asan
     sanitize=address,undefined
     # -O0: gcc takes three times as long over -O1 with these two, and the suite still runs in minutes.
-    optimize="-O0 -g"
+    optimize="-O0 -g1"
     targets=(all)
     # Nothing is left out. tests/no_allocation_test.cpp replaces operator new with malloc, which
     # AddressSanitizer still checks; the dense search of limb_ik_unreachable_test.cpp and the Node
@@ -26,7 +26,7 @@ case $mode in
     build=build-tsan
     sanitize=thread
     # -O1: ThreadSanitizer slows programs most, and costs the compiler least.
-    optimize="-O1 -g"
+    optimize="-O1 -g1"
     # Only the programs that the `threads` tests run, and all that `cmake --install` installs.
     targets=(protocol_tests striderd_tests client_tests striderd strider strider-load strider_client
              pose_request game_server strider_viewer viewer_test_browser_driver)
@@ -43,7 +43,8 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:detect_stack_use_after_retur
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:log_path=$reports/tsan"
 
-# Debug information for the reports' stacks; assertions stay on.
+# Line tables (-g1) for the reports' stacks, which is all they print, at less cost to the build than
+# full debug information; assertions stay on.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$optimize" \
   -DSTRIDER_BUILD_TESTS=ON -DSTRIDER_SANITIZE="$sanitize"
 # The sanitizers' shadow memory wants fixed ranges of the address space, which address space layout
