@@ -26,7 +26,7 @@ constexpr std::uint64_t fps = 60;  // the stream's, and its clock's step between
 class Host final : public protocol::StreamHost {
  public:
   std::size_t stream_count() const override { return stream ? 1 : 0; }
-  std::uint32_t start(std::unique_ptr<protocol::WalkStream> started) override {
+  std::optional<std::uint32_t> start(std::unique_ptr<protocol::WalkStream> started) override {
     stream = std::move(started);
     return 1;
   }
