@@ -7,8 +7,7 @@ include(Catch)
 add_library(strider_test_main OBJECT test_main.cpp)
 target_link_libraries(strider_test_main PUBLIC Catch2::Catch2)
 
-# Sanitized programs run 10 to 40 times as slowly: tests that search densely or load the server
-# heavily ask less of them there (the normal build runs them in full).
+# Read by tests/sanitized.h.
 if(STRIDER_SANITIZE)
   add_compile_definitions(STRIDER_SANITIZED)
 endif()

@@ -145,9 +145,10 @@ TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
   REQUIRE(binary_frames.size() + dropped[1] == 6);
   std::size_t compared = 0;
   for (const auto& [seq, frame] : json_frames) {
-    if (!binary_frames.count(seq)) continue;
+    const auto same_seq = binary_frames.find(seq);
+    if (same_seq == binary_frames.end()) continue;
     ++compared;
-    const Frame& other = binary_frames.at(seq);
+    const Frame& other = same_seq->second;
     CHECK(frame.time == Approx(seq / 60.0));
     REQUIRE(other.characters.size() == 2);
     for (std::size_t c = 0; c < 2; ++c) {

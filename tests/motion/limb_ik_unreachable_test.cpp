@@ -14,6 +14,7 @@
 #include "strider/motion/limb_ik.h"
 #include "strider/motion/raw_humanoid.h"
 #include "strider/motion/skeleton.h"
+#include "../sanitized.h"
 
 using namespace strider::motion;
 
@@ -207,11 +208,7 @@ SharedSkeleton partly_limited_arm(const JointLimits& shoulder) {
 }  // namespace
 
 TEST_CASE("an unreachable goal gets the in-limit pose nearest it, as a dense search finds", "[limb][unreachable]") {
-#ifdef STRIDER_SANITIZED
-  constexpr int goals_per_kind = 50;  // the dense search takes minutes in a sanitized build
-#else
-  constexpr int goals_per_kind = 350;
-#endif
+  constexpr int goals_per_kind = strider::testing::sanitized ? 50 : 350;  // the search takes minutes sanitized
   const double height = little_humanoid()->body_height();
   std::mt19937_64 random(12);
   for (Limb limb : {Limb::left_arm, Limb::right_arm, Limb::left_leg, Limb::right_leg}) {

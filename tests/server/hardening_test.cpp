@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../daemon.h"
+#include "../sanitized.h"
 #include "striderd_clients.h"
 
 namespace {
@@ -57,11 +58,6 @@ class CountedStream {
   std::thread reader_;
 };
 
-#ifdef STRIDER_SANITIZED
-constexpr bool sanitized = true;
-#else
-constexpr bool sanitized = false;
-#endif
 // A sanitized striderd does each request's work 10 to 40 times as slowly, longer than a frame, so a
 // tick queued behind one is late by whole frames and skips them: a lower bar, still far above a
 // stall, and less of the work that takes minutes there.

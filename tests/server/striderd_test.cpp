@@ -423,11 +423,10 @@ TEST_CASE("stream.update changes a running stream's speed without a jump", "[ser
   read_frames(20);
   tcp.send_request({{"id", "faster"}, {"op", "stream.update"}, {"stream", started["result"]["stream"]}, {"gait", {{"velocity", 2 * old_velocity}}}});
   read_frames(150);
-  // Frames in order, the root never further ahead per frame than the faster walk allows: a frame
-  // skipped while the update was built (its connection's ticks wait for it) is no jump.
+  // The root never further ahead per frame than the faster walk allows: a frame skipped while the
+  // update was built (its connection's ticks wait for it) is no jump.
   std::uint64_t previous = root_z.begin()->first;
   for (auto it = std::next(root_z.begin()); it != root_z.end(); previous = it->first, ++it) {
-    CHECK(it->first > previous);
     const double frames = static_cast<double>(it->first - previous);
     CHECK(it->second - root_z[previous] < frames * 1.5 * 2 * old_velocity / 60.0);
     CHECK(it->second - root_z[previous] > 0.0);
