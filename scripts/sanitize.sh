@@ -29,7 +29,7 @@ case $mode in
     optimize="-O1 -g1"
     # Only the programs that the `threads` tests run, and all that `cmake --install` installs.
     targets=(protocol_tests striderd_tests client_tests striderd strider strider-load strider_client
-             pose_request game_server strider_viewer)
+             pose_request game_server strider_viewer viewer_test_browser_driver)
     ctest_args=(-L '^threads$')
     ;;
   *) echo "usage: scripts/sanitize.sh address|thread" >&2; exit 2 ;;

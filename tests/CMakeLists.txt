@@ -158,10 +158,8 @@ add_test(NAME web_viewer_walks_in_chromium
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.cjs $<TARGET_FILE:striderd> ${PROJECT_BINARY_DIR}/web
           ${PROJECT_BINARY_DIR}/test-artifacts/viewer.png)
 # Software WebGL takes a core or more for seconds: run alone, so the others' streams keep their ticks.
-# Not labelled `threads`: under ThreadSanitizer its server-restart check failed three attempts of
-# three (the page's last stream start read as frame 0, issue 14's notes); it runs under ASan.
 set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/web/node_modules"
-                                                             RUN_SERIAL TRUE)
+                                                             RUN_SERIAL TRUE LABELS threads)
 
 # strider's exports read back by other tools under Node: Khronos's glTF validator and three.js's
 # loaders (pinned by tests/interchange/package-lock.json). Each script of interchange_scripts is a

@@ -53,6 +53,24 @@ async function setSlider(page, name, value) {
   }, [name, value]);
 }
 
+// A picture of the page for people to look at, not a check: headless Chromium on a loaded machine
+// now and then answers "Unable to capture screenshot", so it tries three times, then says so.
+async function saveScreenshot(page, path) {
+  for (let attempt = 1; ; attempt += 1) {
+    try {
+      await page.screenshot({ path });
+      console.log(`screenshot: ${path}`);
+      return;
+    } catch (error) {
+      if (attempt === 3) {
+        console.log(`screenshot not saved (${path}): ${error.message.split('\n')[0]}`);
+        return;
+      }
+      await page.waitForTimeout(500);
+    }
+  }
+}
+
 // Starts striderd (on a free HTTP port, or on `httpPort`) and resolves once it listens.
 function startStriderd(httpPort = 0) {
   const args = ['--port', '0', '--http-port', String(httpPort), '--log-level', 'error', '--web-root', webRoot,
@@ -167,7 +185,7 @@ async function main() {
       `the report draws its charts (${drawn.charts.join(', ')})`);
     check(drawn.series === 3 && drawn.contacts >= 6 && drawn.figures >= 15 && drawn.knee,
       `the knee chart has both legs and the normal gait, the contact diagram its bars, the table ${drawn.figures} figures`);
-    await report.screenshot({ path: screenshotPath.replace(/\.png$/, '-gait-report.png'), fullPage: true });
+    await saveScreenshot(report, screenshotPath.replace(/\.png$/, '-gait-report.png'));
     await report.close();
 
     const box = await page.locator('#scene').boundingBox();
@@ -182,16 +200,20 @@ async function main() {
     await stopStriderd(server);
     await page.waitForFunction(() => !window.strider.connected, null, { timeout: 5000 });
     ({ server } = await startStriderd(httpPort));
-    await page.waitForFunction((seq) => window.strider.connected && window.strider.lastSeq > seq + 30, beforeRestart.lastSeq,
-      { timeout: 15000 });
+    // The stream of the new connection, once 30 of its frames have arrived. (A server that is slow to
+    // stop, as a sanitized one is, sends frames of the old stream past any count the test could take.)
+    await page.waitForFunction((starts) => {
+      const status = window.strider;
+      const last = status.starts[status.starts.length - 1];
+      return status.connected && status.starts.length > starts && last.firstSeq !== null && status.lastSeq >= last.firstSeq + 30;
+    }, beforeRestart.starts.length, { timeout: 15000 });
     serverStopped = false;
     const resumed = await page.evaluate(() => window.strider.starts[window.strider.starts.length - 1]);
     check(resumed.lastSeqBefore >= beforeRestart.lastSeq && resumed.startFrame === resumed.lastSeqBefore + 1 &&
       resumed.firstSeq === resumed.startFrame,
       `after a server restart the walk resumes at the next frame (last frame ${resumed.lastSeqBefore}, then ${resumed.firstSeq})`);
 
-    await page.screenshot({ path: screenshotPath });
-    console.log(`screenshot: ${screenshotPath}`);
+    await saveScreenshot(page, screenshotPath);
     const last = await page.evaluate(() => ({ ...window.strider }));
     check(pageErrors.length === 0, `no page errors${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
     console.log(`frames ${last.frames}, gaps ${last.gaps}, ik solves ${last.ikSolves}`);
