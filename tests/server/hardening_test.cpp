@@ -1,9 +1,11 @@
 // Hostile clients against the real striderd: each case gets its structured error or a clean close,
 // and meanwhile two healthy clients' streams, TCP and WebSocket, keep their frame rate.
+#include <sys/resource.h>
 #include <sys/socket.h>
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <cstdint>
 #include <fstream>
 #include <memory>
@@ -284,6 +286,56 @@ TEST_CASE("out of file descriptors, clients past the room get overloaded and the
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   TcpClient after(daemon.tcp_port());
   CHECK(after.call({{"id", 1}, {"op", "server.info"}})["result"]["limits"]["max_connections"] == 128 - 32);
+  healthy.check_kept_their_rate();
+}
+
+// The descriptors a process has open, from /proc.
+int open_descriptors(pid_t pid) {
+  int count = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd")) {
+    ++count;
+  }
+  return count;
+}
+
+TEST_CASE("when the process runs out of descriptors below max_connections, each client is told overloaded and "
+          "the accept loop does not spin", "[hardening]") {
+  Daemon daemon;
+  const HealthyStreams healthy(daemon);
+  // The limit lowered under the running server (as `prlimit` does), so that accept fails with EMFILE
+  // long before max_connections: room for eight more clients.
+  const int in_use = open_descriptors(daemon.pid());
+  const rlimit lowered{static_cast<rlim_t>(in_use + 8), static_cast<rlim_t>(in_use + 8)};
+  REQUIRE(prlimit(daemon.pid(), RLIMIT_NOFILE, &lowered, nullptr) == 0);
+  asio::io_context io;
+  std::vector<std::unique_ptr<tcp::socket>> clients;
+  int served = 0;
+  int told_why = 0;
+  for (int i = 0; i < 40; ++i) {
+    clients.push_back(std::make_unique<tcp::socket>(io));
+    clients.back()->connect({asio::ip::make_address("127.0.0.1"), daemon.tcp_port()});
+    asio::write(*clients.back(), asio::buffer(json({{"id", i}, {"op", "humanoid.list"}}).dump() + "\n"));
+    asio::streambuf line;
+    asio::read_until(*clients.back(), line, '\n');
+    const json reply = json::parse(std::string(asio::buffers_begin(line.data()), asio::buffers_end(line.data())));
+    if (reply["ok"] == true) {
+      ++served;
+    } else if (reply["error"]["code"] == "overloaded" &&
+               reply["error"]["message"].get<std::string>().find("file descriptors") != std::string::npos) {
+      ++told_why;
+    }
+  }
+  CHECK(served >= 1);
+  CHECK(served <= 8 + 2);  // and any descriptor the server had open for a moment when they were counted
+  CHECK(served + told_why == 40);
+  const double before = processor_seconds(daemon.pid());
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  CHECK(processor_seconds(daemon.pid()) - before < 0.3);  // two streams at 60 fps, no accept loop spinning
+  clients.clear();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  TcpClient after(daemon.tcp_port());
+  CHECK(after.call({{"id", 1}, {"op", "server.info"}})["ok"] == true);
+  CHECK_THAT(get(daemon.http_port(), "/metrics").body(), !Catch::Matchers::Contains("strider_connections_refused_total 0\n"));
   healthy.check_kept_their_rate();
 }
 
