@@ -20,9 +20,10 @@
 #include <boost/asio.hpp>
 #include <boost/beast.hpp>
 #include <catch2/catch.hpp>
-#include "../daemon.h"
 #include <nlohmann/json.hpp>
 
+#include "../daemon.h"
+#include "../sanitized.h"
 #include "striderd_clients.h"
 
 namespace {
@@ -478,7 +479,12 @@ TEST_CASE("resuming a stream from frame N gives the frames of the unbroken strea
 TEST_CASE("a slow reader loses stale frames and is closed, in bounded memory, while another's stream goes on", "[server][stream]") {
   Daemon daemon({"--slow-reader-seconds", "1"});
   TcpClient slow(daemon.tcp_port());
-  json big = stream_request(60, little_walkers(2000));
+  // Sanitized, where 2,000 walk builds take minutes, the 2,000 walk one path and share one walk.
+  json walkers = little_walkers(2000);
+  if (sanitized) {
+    for (json& walker : walkers) walker["path"] = walkers[0]["path"];
+  }
+  json big = stream_request(60, walkers);
   big["encoding"] = "binary";
   REQUIRE(slow.call(big)["ok"] == true);  // about 330 kB per frame, 20 MB/s, never read
   const long memory_before = resident_kib(daemon.pid());
@@ -549,9 +555,11 @@ TEST_CASE("requests that build for seconds on every thread leave running streams
   Daemon daemon({"--threads", "2"});
   TcpClient watcher(daemon.tcp_port());
   REQUIRE(watcher.call(stream_request(60))["ok"] == true);
-  // Two crowds of 800 characters, each of a walk of its own: each a second or more of walk building.
+  // Two crowds of characters, each of a walk of its own: each a second or more of walk building
+  // (sanitized, where a build takes some 50 times as long, fewer).
+  const int crowd_size = sanitized ? 100 : 800;
   json crowd = json::array();
-  for (int i = 0; i < 800; ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
+  for (int i = 0; i < crowd_size; ++i) crowd.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 3.0 + 0.004 * i}}}});
   json request = stream_request(1, crowd);
   request["frames"] = 1;
   TcpClient first(daemon.tcp_port());
