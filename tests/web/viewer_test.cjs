@@ -12,6 +12,10 @@ const { chromium } = require('playwright-core');
 
 const [striderd, webRoot, screenshotPath] = process.argv.slice(2);
 const maxGaitChanges = 3;  // so that the test reaches the limit, a refusal a user can meet
+// The longest any step may take, ms. Software WebGL on a loaded machine can fall behind 60 fps, and
+// a request's reply then waits behind the frames queued before it: steps that take a fraction of a
+// second on a quiet machine have taken over ten there.
+const patience = 30000;
 const browserFlags = [
   '--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
   '--disable-component-update', '--disable-sync', '--enable-unsafe-swiftshader',
@@ -110,7 +114,7 @@ async function main() {
   });
   try {
     await page.goto(url);
-    await page.waitForFunction(() => window.strider && window.strider.frames >= 30, null, { timeout: 20000 });
+    await page.waitForFunction(() => window.strider && window.strider.frames >= 30, null, { timeout: patience });
     const first = await page.evaluate(() => ({ ...window.strider }));
     check(first.connected && first.stream !== null, `connected, streaming stream ${first.stream} of ${first.humanoid}`);
     check(first.lastSeq >= 29, `frames arrive (${first.frames} frames, last seq ${first.lastSeq})`);
@@ -121,7 +125,7 @@ async function main() {
     const after = await page.evaluate(canvasColour);
     check(after.digest !== before.digest, 'the figure moves between renders');
 
-    await page.waitForFunction(() => window.strider.footStates.length >= 5, null, { timeout: 10000 });
+    await page.waitForFunction(() => window.strider.footStates.length >= 5, null, { timeout: patience });
     const footStates = await page.evaluate(() => window.strider.footStates.join(' '));
     check(/l_heel l_heel\+l_ball l_ball swing/.test(footStates),
       `the frames' contacts roll the left foot heel, flat, ball, swing (${footStates})`);
@@ -138,19 +142,19 @@ async function main() {
     const fastest = await page.evaluate(() => document.querySelector('input[data-gait="velocity"]').max);
     await setSlider(page, 'velocity', fastest);
     await page.waitForFunction((step) => window.strider.updates >= 1 &&
-      Number(document.querySelector('input[data-gait="step_length"]').value) > step * 1.2, stepBefore, { timeout: 5000 });
+      Number(document.querySelector('input[data-gait="step_length"]').value) > step * 1.2, stepBefore, { timeout: patience });
     const stepAfter = await sliderValue('step_length');
     check(true, `the top of the speed slider (${Number(fastest).toFixed(2)} units/s) walks, its step length ${stepBefore.toFixed(2)} -> ${stepAfter.toFixed(2)}`);
     await setSlider(page, 'pelvic_rotation', '0.2');
-    await page.waitForFunction(() => window.strider.updates >= 2, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.strider.updates >= 2, null, { timeout: patience });
     check(true, 'a pelvic rotation change is taken by stream.update');
     await setSlider(page, 'step_width', '0.3');
-    await page.waitForFunction(() => window.strider.updates >= 3, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.strider.updates >= 3, null, { timeout: patience });
     check(true, 'a step width change is taken by stream.update');
 
     const stepLength = await sliderValue('step_length');
     await setSlider(page, 'step_length', (0.7 * stepLength).toFixed(2));
-    await page.waitForFunction(() => window.strider.refusals.length >= 1, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.strider.refusals.length >= 1, null, { timeout: patience });
     const refused = await page.evaluate(() => ({
       told: window.strider.refusals[0],
       shown: document.getElementById('message').textContent,
@@ -161,12 +165,12 @@ async function main() {
     check(/Restart the walk/.test(refused.told) && refused.shown === refused.told,
       `a change past the walk's limit is told in words: "${refused.told}"`);
     check(refused.updates === 3 && Math.abs(refused.stepLength - stepLength) < 1e-9, 'the refused change changes nothing: the slider is put back');
-    await page.waitForFunction((frames) => window.strider.frames > frames + 10, refused.frames, { timeout: 5000 });
+    await page.waitForFunction((frames) => window.strider.frames > frames + 10, refused.frames, { timeout: patience });
     check(true, 'frames keep arriving after the refusal');
     await page.click('#restart');
-    await page.waitForFunction(() => document.getElementById('message').textContent === 'walk restarted', null, { timeout: 5000 });
+    await page.waitForFunction(() => document.getElementById('message').textContent === 'walk restarted', null, { timeout: patience });
     await setSlider(page, 'stance_knee_flexion', '0.3');
-    await page.waitForFunction(() => window.strider.updates >= 4, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.strider.updates >= 4, null, { timeout: patience });
     check(true, 'after "Restart walk" the gait changes again');
 
     // The gait report of the walk, from the viewer's link: its charts and figures.
@@ -190,7 +194,7 @@ async function main() {
 
     const box = await page.locator('#scene').boundingBox();
     await page.mouse.click(box.x + box.width * 0.5, box.y + box.height * 0.4);
-    await page.waitForFunction(() => window.strider.ikSolves >= 10, null, { timeout: 10000 });
+    await page.waitForFunction(() => window.strider.ikSolves >= 10, null, { timeout: patience });
     const ik = await page.evaluate(() => window.strider.ik);
     check(typeof ik.reached === 'boolean' && Number.isFinite(ik.residual),
       `a click places a hand goal, solved every frame (reached ${ik.reached}, residual ${ik.residual.toFixed(3)})`);
@@ -198,7 +202,7 @@ async function main() {
     const beforeRestart = await page.evaluate(() => ({ ...window.strider }));
     serverStopped = true;
     await stopStriderd(server);
-    await page.waitForFunction(() => !window.strider.connected, null, { timeout: 5000 });
+    await page.waitForFunction(() => !window.strider.connected, null, { timeout: patience });
     ({ server } = await startStriderd(httpPort));
     // The stream of the new connection, once 30 of its frames have arrived. (A server that is slow to
     // stop, as a sanitized one is, sends frames of the old stream past any count the test could take.)
@@ -206,7 +210,7 @@ async function main() {
       const status = window.strider;
       const last = status.starts[status.starts.length - 1];
       return status.connected && status.starts.length > starts && last.firstSeq !== null && status.lastSeq >= last.firstSeq + 30;
-    }, beforeRestart.starts.length, { timeout: 15000 });
+    }, beforeRestart.starts.length, { timeout: patience });
     serverStopped = false;
     const resumed = await page.evaluate(() => window.strider.starts[window.strider.starts.length - 1]);
     check(resumed.lastSeqBefore >= beforeRestart.lastSeq && resumed.startFrame === resumed.lastSeqBefore + 1 &&
