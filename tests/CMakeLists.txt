@@ -56,6 +56,9 @@ catch_discover_tests(protocol_tests PROPERTIES LABELS threads)
 # Replaces global operator new to count allocations, so it is a program of its own.
 add_executable(no_allocation_tests no_allocation_test.cpp)
 target_link_libraries(no_allocation_tests PRIVATE strider_test_main strider::motion strider::protocol strider::warnings)
+# Its operator delete frees with free() what its operator new took with malloc(); g++ 12 at -O3, once
+# it has inlined them, takes the pair for new and free.
+target_compile_options(no_allocation_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
 catch_discover_tests(no_allocation_tests)
 
 add_executable(cli_tests cli/strider_cli_test.cpp)
