@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <numbers>
 
 #include "strider/motion/hanim_names.h"
@@ -210,19 +214,84 @@ void Walk::forget_stop() {
   stop_beside_ = {};
 }
 
-// One gait's walk, under way at time 0 with its left heel striking.
+// The swing fits of the last (humanoid, gait) pairs built, in slots picked by a hash of the pair.
+// A skeleton is told apart by its shared owner, which the slot's weak pointer keeps from being
+// reused while the slot holds it.
+class Walk::SwingFits {
+ public:
+  static SwingFits& shared() {
+    static SwingFits fits;
+    return fits;
+  }
+
+  std::optional<SwingFit> find(const SharedSkeleton& skeleton, const ResolvedGait& gait) {
+    const std::lock_guard lock(mutex_);
+    const Slot& slot = slots_[slot_of(skeleton, gait)];
+    if (!slot.taken || !same_owner(slot.skeleton, skeleton) || !(slot.gait == gait)) return std::nullopt;
+    return slot.fit;
+  }
+
+  void store(const SharedSkeleton& skeleton, const ResolvedGait& gait, const SwingFit& fit) {
+    const std::lock_guard lock(mutex_);
+    slots_[slot_of(skeleton, gait)] = {true, skeleton, gait, fit};
+  }
+
+ private:
+  static constexpr std::size_t slot_count = 1024;
+  struct Slot {
+    bool taken = false;
+    std::weak_ptr<const Skeleton> skeleton;
+    ResolvedGait gait;
+    SwingFit fit;
+  };
+
+  static bool same_owner(const std::weak_ptr<const Skeleton>& held, const SharedSkeleton& skeleton) {
+    return !held.owner_before(skeleton) && !skeleton.owner_before(held);
+  }
+
+  static std::size_t slot_of(const SharedSkeleton& skeleton, const ResolvedGait& gait) {
+    static_assert(sizeof(ResolvedGait) == 15 * sizeof(double), "every field of ResolvedGait is hashed");
+    const auto words = std::bit_cast<std::array<std::uint64_t, 15>>(gait);
+    std::uint64_t hash = std::hash<const Skeleton*>{}(skeleton.get());
+    for (const std::uint64_t word : words) hash = (hash ^ word) * 0x100000001b3ULL;  // FNV-1a over words
+    return static_cast<std::size_t>(hash ^ (hash >> 32)) % slot_count;
+  }
+
+  std::mutex mutex_;
+  std::array<Slot, slot_count> slots_{};
+};
+
+// One gait's walk, under way at time 0 with its left heel striking: with the fit of the gait's
+// straight walk, found once.
 Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
                                              const std::optional<Curve<2>>& ground_path) {
   if (!skeleton) return std::string("no skeleton");
+  SwingFits& fits = SwingFits::shared();
+  if (const std::optional<SwingFit> fit = fits.find(skeleton, gait)) return steady_walk(std::move(skeleton), gait, ground_path, &*fit);
+  auto straight = steady_walk(skeleton, gait, std::nullopt, nullptr);
+  if (!straight) return straight;
+  const SwingFit fit = straight.value().swing_fit_;
+  fits.store(skeleton, gait, fit);
+  if (!ground_path) return straight;
+  return steady_walk(std::move(skeleton), gait, ground_path, &fit);
+}
+
+// One gait's walk along `ground_path`, with its swings fitted here, or with `fit`.
+Result<Walk, std::string> Walk::steady_walk(SharedSkeleton skeleton, const ResolvedGait& gait,
+                                            const std::optional<Curve<2>>& ground_path, const SwingFit* fit) {
   Walk walk;
   walk.skeleton_ = std::move(skeleton);
   walk.gait_ = gait;
   walk.ground_path_ = ground_path;
   if (auto error = walk.read_skeleton()) return *error;
+  if (fit) {
+    if (auto error = walk.plan_strides(fit->strike_flexion, fit)) return *error;
+    return walk;
+  }
   // A swing that would straighten its knee before the strike (long, fast steps) gets more room from
   // a knee more flexed at the strike.
   for (double strike : strike_knees) {
-    if (auto error = walk.plan_strides(strike)) return *error;
+    if (auto error = walk.plan_strides(strike, nullptr)) return *error;
     if (!walk.strides_[left].swing_straightens && !walk.strides_[right].swing_straightens) break;
   }
   return walk;
@@ -288,8 +357,8 @@ std::optional<std::string> Walk::read_skeleton() {
 // knee curve and the foot's pitch up to the other foot's strike. From them: the trailing heel's
 // rise into that strike, which keeps the height and its rate continuous there; pre-swing's rise to
 // toe-off, where the knee flexes as far as the ball on the ground lets it; and the swing from that
-// toe-off to the next strike.
-std::optional<std::string> Walk::plan_strides(double strike_flexion) {
+// toe-off to the next strike, its lift fitted here or taken from `fit`.
+std::optional<std::string> Walk::plan_strides(double strike_flexion, const SwingFit* fit) {
   const ResolvedGait& gait = gait_;
   const double cycle = gait.cycle_time;
   const double step = gait.step_time;
@@ -394,8 +463,21 @@ std::optional<std::string> Walk::plan_strides(double strike_flexion) {
     strides_[side].strike = stance_motion(side, side * step + cycle);
     strides_[side].lift_offset = rolled_offset(side, strides_[side].toe_off.pitch);
     strides_[side].strike_offset = rolled_offset(side, -strike_pitch_);
-    if (auto error = fit_swing(side)) return error;
+    double lift = 0.0;
+    double fastest = 0.0;
+    if (fit) {
+      lift = fit->lift[side];
+      fastest = fit->fastest[side];
+      strides_[side].swing_straightens = fit->straightens[side];
+    } else if (auto error = fit_swing(side, lift, fastest)) {
+      return error;
+    }
+    if (auto error = make_swing(side, lift, fastest)) return error;
+    swing_fit_.lift[side] = lift;
+    swing_fit_.fastest[side] = fastest;
+    swing_fit_.straightens[side] = strides_[side].swing_straightens;
   }
+  swing_fit_.strike_flexion = strike_flexion;
   return std::nullopt;
 }
 
@@ -558,9 +640,9 @@ std::optional<std::string> Walk::build_swing(Swing& swing, const FootMotion& fro
 }
 
 // The lift at which the swinging knee peaks at swing_knee_peak, by the secant method, over the
-// first swing of `side`. Only the swing path changes with the lift: the hip along the swing is
-// found once.
-std::optional<std::string> Walk::fit_swing(int side) {
+// first swing of `side`, and the fraction of the swing at which its ankle is fastest. Only the
+// swing path changes with the lift: the hip along the swing is found once.
+std::optional<std::string> Walk::fit_swing(int side, double& lift, double& fastest) {
   constexpr int intervals = 100;
   const ResolvedGait& gait = gait_;
   const double lift_off = side * gait.step_time + gait.stance_time;
@@ -570,7 +652,7 @@ std::optional<std::string> Walk::fit_swing(int side) {
   const FootMotion& departure = strides_[side].toe_off;
   const FootMotion& arrival = strides_[side].strike;
   Swing& swing = strides_[side].swing;
-  double fastest = fastest_at;
+  fastest = fastest_at;
   // The peak and the least flexion of the knee over the swing, from rest; the least short of the
   // strike, whose own flexion the stance sets.
   const auto flexions = [&](double lift) -> std::pair<double, double> {
@@ -604,14 +686,22 @@ std::optional<std::string> Walk::fit_swing(int side) {
   const auto stays_bent = [&](double lift) {
     return rest_flexion_[side] + flexions(lift).second >= least_knee_flexion + swing_knee_margin;
   };
-  double lift = fit();
+  lift = fit();
   for (double later : later_fastest_at) {
     if (stays_bent(lift)) break;
     fastest = later;
     lift = fit();
   }
   strides_[side].swing_straightens = !stays_bent(lift);
-  return build_swing(swing, departure, base, arrival, gait.swing_time, lift, fastest);
+  return std::nullopt;
+}
+
+// The first swing of `side`, from its toe-off to its next strike.
+std::optional<std::string> Walk::make_swing(int side, double lift, double fastest) {
+  const ResolvedGait& gait = gait_;
+  const double base = plant_of(side, side * gait.step_time + gait.cycle_time).ankle.y;
+  return build_swing(strides_[side].swing, strides_[side].toe_off, base, strides_[side].strike, gait.swing_time, lift,
+                     fastest);
 }
 
 // How far a gait change's step has come `since` seconds into it, from 0 to 1: Hermite weights that

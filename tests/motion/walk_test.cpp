@@ -470,6 +470,33 @@ TEST_CASE("a walk along a path from elsewhere, in any heading, is the walk from 
   }
 }
 
+TEST_CASE("a gait's walks on any path take its straight walk's swing fit, whatever builds came before", "[walk]") {
+  const SharedSkeleton little = little_humanoid();
+  const SharedSkeleton twin = std::make_shared<const Skeleton>(*little);  // the same humanoid, cached apart
+  const double height = little->body_height();
+  GaitParameters parameters;
+  parameters.step_frequency = 107.3;  // a gait no other test walks, so that the first build fits it
+  const ResolvedGait gait = gait_for(*little, parameters);
+  const std::vector<CurvePoint<2>> knots = {{0.0, 0.0}, {0.0, 4.0 * height}, {2.0 * height, 8.0 * height}};
+  const Curve<2> path = Curve<2>::cardinal(knots).value();
+  const Walk curved_first = walk_of(little, gait, path);       // fits on the straight walk
+  const Walk straight = walk_of(little, gait);                 // takes the fit
+  const Walk twin_straight = walk_of(twin, gait);              // fits again, for the twin
+  const Walk twin_curved = walk_of(twin, gait, path);          // takes the twin's fit
+  Pose expected(*little);
+  Pose pose(*little);
+  for (double time : {0.0, 0.45, 1.3, 4.0}) {
+    curved_first.sample(time, expected);
+    twin_curved.sample(time, pose);
+    CHECK(pose.root_translation == expected.root_translation);
+    CHECK(pose.local_rotations == expected.local_rotations);
+    straight.sample(time, expected);
+    twin_straight.sample(time, pose);
+    CHECK(pose.root_translation == expected.root_translation);
+    CHECK(pose.local_rotations == expected.local_rotations);
+  }
+}
+
 TEST_CASE("a walk needs legs and feet", "[walk]") {
   RawHumanoid raw;
   raw.roots.push_back(RawJoint{});

@@ -88,6 +88,8 @@ struct ResolvedGait {
   double step_width = 0.0;           // model units, between the ankles' lines
   double stance_knee_flexion = 0.0;  // radians
   double arm_swing = 0.0;            // radians
+
+  bool operator==(const ResolvedGait&) const = default;
 };
 
 enum class GaitErrorKind {

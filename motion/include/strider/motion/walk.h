@@ -18,6 +18,12 @@
 // the direction of the rocker it joins, while the foot's pitch turns from its toe-off pitch to its
 // strike pitch; its lift is fitted so that the swing knee peaks at its normal flexion.
 //
+// That fit (each swing's lift, and the stance knee's flexion at the strike that leaves the swing
+// room) is a property of the humanoid and the gait: it is found on the gait's walk straight ahead,
+// and the gait's walks along every path take it. A process-wide cache keeps the fits of the last
+// 1,024 (humanoid, gait) pairs built (direct-mapped: a new pair may displace an older one), so that
+// walks of one gait on many paths cost a fraction of the first. What it holds never changes a walk.
+//
 // The pelvis rides on the leading leg, the one whose heel struck last: its height is where that leg
 // reaches its foot with the knee at the stance flexion curve (flexing to `stance_knee_flexion` in
 // loading response, nearly straight in terminal stance). The trailing leg's heel rises (terminal
@@ -181,18 +187,31 @@ class Walk {
     glm::dvec3 strike_offset{0.0};
   };
 
+  // What a steady walk fits to its gait: the knee's flexion at the heel strike, and each swing's
+  // lift and the fraction of it at which the ankle is fastest.
+  struct SwingFit {
+    double strike_flexion = 0.0;
+    double lift[2]{};
+    double fastest[2]{};
+    bool straightens[2]{};  // Stride::swing_straightens
+  };
+  class SwingFits;  // walk.cpp: the cache of the fits of (humanoid, gait) pairs
+
   Walk() = default;
   static Result<Walk, std::string> build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
                                                 const std::optional<Curve<2>>& ground_path);
+  static Result<Walk, std::string> steady_walk(SharedSkeleton skeleton, const ResolvedGait& gait,
+                                               const std::optional<Curve<2>>& ground_path, const SwingFit* fit);
   std::optional<std::string> read_skeleton();
-  std::optional<std::string> plan_strides(double strike_flexion);
+  std::optional<std::string> plan_strides(double strike_flexion, const SwingFit* fit);
   std::optional<std::string> plan_start();
   std::optional<std::string> plan_stop();
   std::optional<std::string> change_gait(const GaitChange& change);
   std::optional<std::string> hand_over(double time, Walk& next);
   std::optional<std::string> stop_at_or_after(double asked);
   void forget_stop();
-  std::optional<std::string> fit_swing(int side);
+  std::optional<std::string> fit_swing(int side, double& lift, double& fastest);
+  std::optional<std::string> make_swing(int side, double lift, double fastest);
   static std::optional<std::string> build_swing(Swing& swing, const FootMotion& from, double base, const FootMotion& to,
                                                 double duration, double lift, double fastest);
 
@@ -286,6 +305,7 @@ class Walk {
   double strike_pitch_rate_ = 0.0;  // radians/s towards flat
   double pelvis_ceiling_ = 0.0;     // the highest the hip midpoint rises, model units
   Stride strides_[2];
+  SwingFit swing_fit_;              // as found or as taken from the gait's straight walk
 
   // Starts, stops and gait changes.
   double start_duration_ = 0.0;
