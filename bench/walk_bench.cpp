@@ -2,7 +2,8 @@
 // pose (pelvis and gait determinants, both legs by the SRS solver, arms, spine) and forward
 // kinematics of every joint. Compared with the thesis's 397 frames/s (Pentium 4 1.4 GHz, with
 // rendering). Also what building a walk on a ground path costs (the pelvis-height and swing fits),
-// which a stream pays once per distinct walk, in frames' worth of sampling. Method: bench/README.md.
+// which a stream pays once per distinct walk, in frames' worth of sampling: of a gait built before
+// (its swings' fit cached), and of a new gait. Method: bench/README.md.
 
 #include <algorithm>
 #include <array>
@@ -64,6 +65,25 @@ struct WalkBuilder {
   }
 };
 
+// The same, each walk of a gait not built before: it pays for the fit of its swings, which walks of
+// a gait built before take from the cache (walk.h).
+struct NewGaitWalkBuilder {
+  motion::SharedSkeleton skeleton = motion::little_humanoid();
+  std::size_t built = 0;
+  double checksum = 0.0;
+
+  void operator()(std::size_t i) {
+    motion::GaitParameters parameters;
+    parameters.step_frequency = 100.0 + 1e-6 * static_cast<double>(++built);
+    const auto gait = motion::resolve_gait(parameters, skeleton->body_height()).value();
+    const double x = 0.01 * static_cast<double>(i % 100);
+    const std::array<motion::CurvePoint<2>, 3> route = {motion::CurvePoint<2>(x, 0.0), motion::CurvePoint<2>(x, 10.0),
+                                                        motion::CurvePoint<2>(5.0, 15.0)};
+    const auto walk = motion::Walk::build(skeleton, gait, motion::Curve<2>::cardinal(route).value()).value();
+    checksum += walk.changes_from();
+  }
+};
+
 }  // namespace
 
 int main() {
@@ -91,4 +111,13 @@ int main() {
               bench::run_count, builds, builder.checksum);
   std::printf("figure walk_build_us %.0f us\n", build_us);
   std::printf("figure walk_build_in_frames %.0f frames\n", build_us * 1e-6 * median);
+
+  NewGaitWalkBuilder new_gaits;
+  const std::size_t new_gait_builds = bench::calls_per_run(new_gaits);
+  std::vector<double> new_gait_ns;
+  for (int i = 0; i < bench::run_count; ++i) new_gait_ns.push_back(bench::time_run(new_gaits, new_gait_builds));
+  const double new_gait_us = bench::median(new_gait_ns) / 1e3;
+  std::printf("Walk::build on a 3-knot ground path, each of a gait not built before: %.0f us (median of %d runs of "
+              "%zu builds; checksum %g)\n", new_gait_us, bench::run_count, new_gait_builds, new_gaits.checksum);
+  std::printf("figure walk_build_new_gait_us %.0f us\n", new_gait_us);
 }
