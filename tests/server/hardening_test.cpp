@@ -302,10 +302,11 @@ TEST_CASE("when the process runs out of descriptors below max_connections, each 
           "the accept loop does not spin", "[hardening]") {
   Daemon daemon;
   const HealthyStreams healthy(daemon);
-  // The limit lowered under the running server (as `prlimit` does), so that accept fails with EMFILE
-  // long before max_connections: room for eight more clients.
-  const int in_use = open_descriptors(daemon.pid());
-  const rlimit lowered{static_cast<rlim_t>(in_use + 8), static_cast<rlim_t>(in_use + 8)};
+  // The soft limit lowered under the running server (as `prlimit` does), so that accept fails with
+  // EMFILE long before max_connections: room for eight more clients.
+  rlimit original{};
+  REQUIRE(prlimit(daemon.pid(), RLIMIT_NOFILE, nullptr, &original) == 0);
+  const rlimit lowered{static_cast<rlim_t>(open_descriptors(daemon.pid()) + 8), original.rlim_max};
   REQUIRE(prlimit(daemon.pid(), RLIMIT_NOFILE, &lowered, nullptr) == 0);
   asio::io_context io;
   std::vector<std::unique_ptr<tcp::socket>> clients;
@@ -331,6 +332,10 @@ TEST_CASE("when the process runs out of descriptors below max_connections, each 
   const double before = processor_seconds(daemon.pid());
   std::this_thread::sleep_for(std::chrono::seconds(1));
   CHECK(processor_seconds(daemon.pid()) - before < 0.3);  // two streams at 60 fps, no accept loop spinning
+  // The limit back before the served clients' sessions end: UndefinedBehaviorSanitizer checks an
+  // object's type through a pipe it opens, and with no descriptor left takes a live session for a
+  // bad one as it is destroyed.
+  REQUIRE(prlimit(daemon.pid(), RLIMIT_NOFILE, &original, nullptr) == 0);
   clients.clear();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   TcpClient after(daemon.tcp_port());
