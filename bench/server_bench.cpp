@@ -217,9 +217,9 @@ struct StreamTrial {
 // Every character of one walk (a crowd placed by start), or each of its own walk (its own speed).
 enum class Walks { shared, distinct };
 
-std::string stream_request(int characters, bool binary, Walks walks) {
-  std::string request = R"({"op":"gait.stream","fps":60,"frames":)" + std::to_string(trial_frames) + R"(,"encoding":")" +
-                        (binary ? "binary" : "json") + R"(","characters":[)";
+std::string stream_request(int characters, const char* encoding, Walks walks, int frames = trial_frames) {
+  std::string request = R"({"op":"gait.stream","fps":60,"frames":)" + std::to_string(frames) + R"(,"encoding":")" +
+                        encoding + R"(","characters":[)";
   for (int c = 0; c < characters; ++c) {
     if (c > 0) request.push_back(',');
     // A crowd in rows, every character of the same walk: a game server's usual stream.
@@ -237,7 +237,7 @@ StreamTrial stream_trial(unsigned short port, int characters, bool binary, Walks
   asio::io_context io;
   tcp::socket socket(io);
   socket.connect({asio::ip::make_address("127.0.0.1"), port});
-  asio::write(socket, asio::buffer(stream_request(characters, binary, walks)));
+  asio::write(socket, asio::buffer(stream_request(characters, binary ? "binary" : "json", walks)));
   StreamReader reader(socket);
   bool is_binary = false;
   const std::string_view reply = reader.next(is_binary);
@@ -292,6 +292,37 @@ StreamTrial most_sustained(unsigned short port, bool binary, Walks walks, const 
   return best;
 }
 
+constexpr int delta_characters = 100;
+constexpr int delta_frames = 600;  // 10 s at 60 fps
+
+// The bytes a character adds to a frame on TCP, mean over one stream of delta_characters
+// characters, each of its own walk, for delta_frames frames, keyframes (one a second) included and
+// the frames' headers and prefixes shared out; or the same of binary frames.
+double bytes_per_character_frame(unsigned short port, const char* encoding) {
+  asio::io_context io;
+  tcp::socket socket(io);
+  socket.connect({asio::ip::make_address("127.0.0.1"), port});
+  asio::write(socket, asio::buffer(stream_request(delta_characters, encoding, Walks::distinct, delta_frames)));
+  StreamReader reader(socket);
+  bool is_binary = false;
+  const std::string_view reply = reader.next(is_binary);
+  if (reply.find(R"("ok":true)") == std::string_view::npos) {
+    std::printf("  gait.stream refused: %.200s\n", std::string(reply).c_str());
+    return 0.0;
+  }
+  std::size_t bytes = 0;
+  int frames = 0;
+  for (;;) {
+    const std::string_view message = reader.next(is_binary);
+    if (!is_binary) break;  // stream.closed
+    bytes += 5 + message.size();
+    ++frames;
+  }
+  std::printf("  %s stream of %d characters, each of its own walk: %d frames, %zu bytes\n", encoding, delta_characters,
+              frames, bytes);
+  return frames > 0 ? static_cast<double>(bytes) / (static_cast<double>(frames) * delta_characters) : 0.0;
+}
+
 // Character-frames per second of in-process generation: one walk sampled on one thread, as a
 // stream's characters are.
 double inprocess_frames_per_second() {
@@ -339,8 +370,11 @@ int main() {
               "own walk served %.0f (one walk for all: %.0f)\n", inprocess, served, binary.characters * stream_fps);
   std::printf("figure stream_chars_60fps_json %d characters\n", json.characters);
   std::printf("figure stream_chars_60fps_binary %d characters\n", binary.characters);
-  std::printf("figure binary_bytes_per_char_frame %.1f bytes\n",
-              binary.characters > 0 ? static_cast<double>(binary.bytes_per_frame + 5) / binary.characters : 0.0);
+  const double delta_bytes = bytes_per_character_frame(daemon.tcp_port, "delta");
+  const double binary_bytes = bytes_per_character_frame(daemon.tcp_port, "binary");
+  std::printf("figure binary_bytes_per_char_frame %.1f bytes\n", delta_bytes);
+  std::printf("figure binary_layout1_bytes_per_char_frame %.1f bytes\n", binary_bytes);
+  std::printf("figure delta_vs_layout1_bytes %.2f x\n", binary_bytes > 0.0 ? delta_bytes / binary_bytes : 0.0);
   std::printf("figure stream_chars_60fps_binary_own_walks %d characters\n", distinct.characters);
   std::printf("figure server_vs_inprocess %.2f x\n", served / inprocess);
 }

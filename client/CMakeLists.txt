@@ -3,6 +3,7 @@
 find_package(Boost 1.81 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 add_library(strider_client
+  src/binary_frames.cpp
   src/client.cpp
   src/connection.cpp
 )

@@ -81,7 +81,7 @@ class Connection final : public StreamHost {
   };
 
   void check_frame(FrameEncoding encoding) const {
-    if (encoding == FrameEncoding::binary) {
+    if (encoding != FrameEncoding::json) {
       if (!frame_.starts_with("STRF")) strider::fuzz::finding("a binary frame does not start with STRF");
       return;
     }

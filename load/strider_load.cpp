@@ -1,6 +1,6 @@
 // strider-load: loads a striderd and measures it. Two modes, each for a bounded time:
 //   strider-load ik     --rate R --connections M --seconds S   ik.solve at R requests/s in all
-//   strider-load stream --connections M --characters K --fps F --seconds S [--encoding binary|json] [--poses]
+//   strider-load stream --connections M --characters K --fps F --seconds S [--encoding binary|delta|json] [--poses]
 // Latency is measured from each request's intended send time, not from when it could be sent, so a
 // stalled server shows as latency rather than as fewer requests (no coordinated omission). Frame
 // lateness is a frame's arrival against its due time, the due times paced from the earliest frame.
@@ -43,7 +43,7 @@ struct Options {
 
 constexpr const char* usage =
     "usage: strider-load ik|stream [--host H] [--port P] [--websocket] [--connections M] [--seconds S]\n"
-    "                   [--rate R] (ik)  [--characters K] [--fps F] [--encoding binary|json] [--poses] (stream)\n"
+    "                   [--rate R] (ik)  [--characters K] [--fps F] [--encoding binary|delta|json] [--poses] (stream)\n"
     "                   [--json]\n";
 
 Options parse(int argc, char** argv) {

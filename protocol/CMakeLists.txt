@@ -4,6 +4,7 @@ add_library(strider_protocol
   src/clip_player.cpp
   src/fault.cpp
   src/fields.cpp
+  src/frame_coding.cpp
   src/humanoid_operations.cpp
   src/humanoid_registry.cpp
   src/kinematics_operations.cpp

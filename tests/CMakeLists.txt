@@ -47,7 +47,7 @@ catch_discover_tests(document_tests)
 
 find_package(Threads REQUIRED)
 add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp)
-target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents
+target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents strider::client
   nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
 target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

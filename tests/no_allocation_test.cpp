@@ -230,10 +230,10 @@ TEST_CASE("a stream's frames allocate nothing once its buffer has held one", "[s
     std::optional<strider::protocol::StreamTotals> stop(std::uint32_t) override { return std::nullopt; }
     std::unique_ptr<strider::protocol::WalkStream> stream;
   } host;
-  for (const char* encoding : {"json", "binary"}) {
-    const std::string request = std::string(R"({"op":"gait.stream","fps":60,"positions":true,"encoding":")")
-                                    .append(encoding)
-                                    .append(R"(","characters":[{"humanoid":"Little"},{"humanoid":"Little","from_standing":true}]})");
+  for (const char* layout : {R"("json","positions":true)", R"("binary","positions":true)", R"("delta","keyframe_interval":7)"}) {
+    const std::string request = std::string(R"({"op":"gait.stream","fps":60,"encoding":)")
+                                    .append(layout)
+                                    .append(R"(,"characters":[{"humanoid":"Little"},{"humanoid":"Little","from_standing":true}]})");
     REQUIRE(service.answer(request, &host).outcome == "ok");
     std::string frame;
     host.stream->write_frame(1, 0, frame);

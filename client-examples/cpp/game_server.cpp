@@ -1,5 +1,5 @@
 // game_server [HOST [PORT [CHARACTERS [SECONDS]]]]: a game server's loop. N characters walk at
-// speeds of their own in one grouped binary stream at 60 fps; each second it prints the frames it
+// speeds of their own in one grouped stream of delta frames at 60 fps; each second it prints the frames it
 // got, the sequence gaps (frames lost), and how late frames came against their due times.
 #include <algorithm>
 #include <chrono>
@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
                        {"gait", {{"velocity", 3.0 + 0.03 * (c % 100)}}}});  // model units per second
   }
   try {
-    Stream stream(endpoint, {{"fps", fps}, {"frames", static_cast<int>(seconds * fps)}, {"encoding", "binary"}, {"characters", walkers}});
+    Stream stream(endpoint, {{"fps", fps}, {"frames", static_cast<int>(seconds * fps)}, {"encoding", "delta"}, {"characters", walkers}});
     std::printf("stream %u: %d characters at %.0f fps\n", stream.started().at("stream").get<unsigned>(), characters, fps);
     const auto begun = Clock::now();
     std::uint64_t expected = stream.next_frame();

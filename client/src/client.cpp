@@ -8,6 +8,7 @@
 #include <thread>
 #include <utility>
 
+#include "binary_frames.h"
 #include "connection.h"
 
 namespace strider::client {
@@ -18,83 +19,6 @@ std::array<double, N> numbers_of(const Json& value) {
   std::array<double, N> numbers{};
   for (std::size_t i = 0; i < N; ++i) numbers[i] = value.at(i).get<double>();
   return numbers;
-}
-
-template <class T>
-T read_at(const std::string& bytes, std::size_t& at) {
-  if (at + sizeof(T) > bytes.size()) throw ConnectionError("a binary frame ends early");
-  T value;
-  std::memcpy(&value, bytes.data() + at, sizeof value);
-  at += sizeof value;
-  return value;
-}
-
-// Refuses a count read from a frame unless that many items of at least `item_bytes` each fit in the
-// bytes left after `at`: a frame of a few bytes cannot claim billions of characters to be allocated.
-void check_fits(const std::string& bytes, std::size_t at, std::uint64_t count, std::size_t item_bytes) {
-  if (count > (bytes.size() - at) / item_bytes) throw ConnectionError("a binary frame ends early");
-}
-
-Vec3 read_vec3(const std::string& bytes, std::size_t& at) {
-  Vec3 v{};
-  for (double& c : v) c = read_at<float>(bytes, at);
-  return v;
-}
-
-// PROTOCOL.md, "Binary frames": smallest three, 15 bits each.
-Quat read_rotation(const std::string& bytes, std::size_t& at) {
-  if (at + 6 > bytes.size()) throw ConnectionError("a binary frame ends early");
-  std::uint64_t bits = 0;
-  for (int i = 0; i < 6; ++i) bits |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[at + i])) << (8 * i);
-  at += 6;
-  const auto largest = static_cast<std::size_t>(bits & 3u);
-  Quat q{};
-  double sum = 0.0;
-  int shift = 2;
-  for (std::size_t i = 0; i < 4; ++i) {
-    if (i == largest) continue;
-    q[i] = (static_cast<double>((bits >> shift) & 0x7fffu) / 32767.0 * 2.0 - 1.0) * std::sqrt(0.5);
-    sum += q[i] * q[i];
-    shift += 15;
-  }
-  q[largest] = std::sqrt(std::max(0.0, 1.0 - sum));
-  return q;
-}
-
-Frame decode_binary(const std::string& bytes, FrameDecoding decoding) {
-  if (bytes.size() < 32 || bytes.compare(0, 4, "STRF") != 0) throw ConnectionError("not a binary frame");
-  std::size_t at = 4;
-  if (read_at<std::uint16_t>(bytes, at) != 1) throw ConnectionError("a binary frame of an unknown layout version");
-  const auto flags = read_at<std::uint16_t>(bytes, at);
-  const bool positions = (flags & 1u) != 0;
-  const bool contacts = (flags & 2u) != 0;
-  Frame frame;
-  frame.stream = read_at<std::uint32_t>(bytes, at);
-  const auto count = read_at<std::uint32_t>(bytes, at);
-  frame.seq = read_at<std::uint64_t>(bytes, at);
-  frame.time = read_at<double>(bytes, at);
-  if (decoding == FrameDecoding::header) return frame;
-  constexpr std::size_t vec3_bytes = 12, rotation_bytes = 6, contacts_bytes = 4 * vec3_bytes + 1;
-  check_fits(bytes, at, count, 2 + vec3_bytes + (contacts ? contacts_bytes : 0));
-  frame.characters.resize(count);
-  for (CharacterPose& character : frame.characters) {
-    const auto joints = read_at<std::uint16_t>(bytes, at);
-    character.root = read_vec3(bytes, at);
-    check_fits(bytes, at, joints, rotation_bytes + (positions ? vec3_bytes : 0));
-    character.rotations.resize(joints);
-    for (Quat& rotation : character.rotations) rotation = read_rotation(bytes, at);
-    if (positions) {
-      character.positions.resize(joints);
-      for (Vec3& position : character.positions) position = read_vec3(bytes, at);
-    }
-    if (contacts) {
-      character.contacts.resize(4);
-      for (Contact& contact : character.contacts) contact.point = read_vec3(bytes, at);
-      const auto down = read_at<std::uint8_t>(bytes, at);
-      for (std::size_t i = 0; i < 4; ++i) character.contacts[i].down = (down >> i) & 1u;
-    }
-  }
-  return frame;
 }
 
 // An event's top-level "event", "stream", "seq" and "time", read by a SAX parse that stops at a
@@ -186,7 +110,12 @@ Frame decode_json(const Json& event) {
 ServerError::ServerError(std::string code, const std::string& message, std::optional<std::string> field)
     : std::runtime_error(code + ": " + message), code_(std::move(code)), field_(std::move(field)) {}
 
-Frame decode_frame(const std::string& message, bool binary, FrameDecoding decoding) {
+FrameDecoder::FrameDecoder() = default;
+FrameDecoder::~FrameDecoder() = default;
+FrameDecoder::FrameDecoder(FrameDecoder&&) noexcept = default;
+FrameDecoder& FrameDecoder::operator=(FrameDecoder&&) noexcept = default;
+
+Frame FrameDecoder::decode(const std::string& message, bool binary, FrameDecoding decoding) {
   if (binary) return decode_binary(message, decoding);
   if (decoding == FrameDecoding::header) {
     EventHeaderReader header;
@@ -194,6 +123,35 @@ Frame decode_frame(const std::string& message, bool binary, FrameDecoding decodi
     return header.frame;
   }
   return decode_json(Json::parse(message));
+}
+
+void FrameDecoder::forget(std::uint32_t stream) { delta_streams_.erase(stream); }
+
+Frame FrameDecoder::decode_binary(const std::string& bytes, FrameDecoding decoding) {
+  Frame frame;
+  const BinaryHeader header = read_binary_header(bytes, frame);
+  if (decoding == FrameDecoding::header) return frame;
+  if (header.version == 1) {
+    read_binary_characters(bytes, header, frame);
+    return frame;
+  }
+  try {
+    auto& stream = delta_streams_[frame.stream];
+    if ((header.flags & 4u) != 0) {
+      stream = std::make_unique<DeltaStream>(bytes, header, frame);
+    } else {
+      if (!stream) throw ConnectionError("a delta frame before its stream's keyframe");
+      stream->read_delta(bytes, header, frame);
+    }
+  } catch (...) {
+    forget(frame.stream);
+    throw;
+  }
+  return frame;
+}
+
+Frame decode_frame(const std::string& message, bool binary, FrameDecoding decoding) {
+  return FrameDecoder().decode(message, binary, decoding);
 }
 
 Client::Client(Endpoint endpoint) : endpoint_(std::move(endpoint)), connection_(Connection::open(endpoint_)) {}
@@ -241,7 +199,7 @@ std::optional<Frame> Client::next_frame(Json* closed, FrameDecoding decoding) {
     } else {
       message = connection_->receive();
     }
-    if (message.first) return decode_binary(message.second, decoding);
+    if (message.first) return decoder_.decode(message.second, true, decoding);
     if (decoding == FrameDecoding::header) {
       EventHeaderReader header;
       Json::sax_parse(message.second, &header);
@@ -251,6 +209,9 @@ std::optional<Frame> Client::next_frame(Json* closed, FrameDecoding decoding) {
     const std::string kind = event.value("event", "");
     if (kind == "frame") return decode_json(event);
     if (kind == "stream.closed") {
+      if (const auto stream = event.find("stream"); stream != event.end() && stream->is_number_unsigned()) {
+        decoder_.forget(static_cast<std::uint32_t>(stream->get<std::uint64_t>()));
+      }
       if (closed != nullptr) *closed = std::move(event);
       return std::nullopt;
     }

@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <charconv>
+#include <span>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -71,16 +72,19 @@ void append_numbers(std::string& out, const std::array<double, N>& numbers) {
 void append_vector(std::string& out, const glm::dvec3& v) { append_numbers<3>(out, {v.x, v.y, v.z}); }
 void append_rotation(std::string& out, const glm::dquat& q) { append_numbers<4>(out, {q.w, q.x, q.y, q.z}); }
 
-// Binary frames (PROTOCOL.md, "Binary frames").
+// Binary frames (PROTOCOL.md, "Binary frames", "Delta frames").
 constexpr char binary_magic[4] = {'S', 'T', 'R', 'F'};
 constexpr std::uint16_t binary_version = 1;
+constexpr std::uint16_t delta_version = 2;
 constexpr std::uint16_t flag_positions = 1;
 constexpr std::uint16_t flag_contacts = 2;  // set with positions: a walk's frames carry its contacts
+constexpr std::uint16_t flag_keyframe = 4;  // a delta frame that is a keyframe
 constexpr std::size_t contact_bytes = 4 * 12 + 1;  // four points and which are down
 constexpr std::size_t binary_header_bytes = 32;
 constexpr std::size_t rotation_bytes = 6;
-constexpr double component_bound = 0.70710678118654752;  // the three smaller components of a unit quaternion
-constexpr double component_steps = 32767.0;              // 15 bits each
+// A delta character at most: a keyframe's, or the root and rotation codes at their longest.
+constexpr std::size_t delta_character_bound = 48;
+constexpr std::size_t delta_joint_bound = 16;
 
 template <class Value>
 char* put(char* at, Value value) {
@@ -94,28 +98,17 @@ char* put_vector(char* at, const glm::dvec3& v) {
   return put(at, static_cast<float>(v.z));
 }
 
-// "Smallest three": the index of the largest component in 2 bits and the other three, in w x y z
-// order, in 15 bits each; the largest is made positive (q and -q are one rotation) and recovered
-// from the unit length.
-char* put_rotation(char* at, const glm::dquat& q) {
-  const double c[4] = {q.w, q.x, q.y, q.z};
-  int largest = 0;
-  for (int i = 1; i < 4; ++i) {
-    if (std::abs(c[i]) > std::abs(c[largest])) largest = i;
-  }
-  const double sign = c[largest] < 0.0 ? -1.0 : 1.0;
-  std::uint64_t bits = static_cast<std::uint64_t>(largest);
-  int shift = 2;
-  for (int i = 0; i < 4; ++i) {
-    if (i == largest) continue;
-    const double unit = std::clamp(sign * c[i] * (1.0 / component_bound), -1.0, 1.0);
-    // Rounded to the nearest step by adding a half and truncating: the value is never negative,
-    // and std::lround is a library call, most of a frame's cost in a crowd.
-    bits |= static_cast<std::uint64_t>((unit + 1.0) * (0.5 * component_steps) + 0.5) << shift;
-    shift += 15;
-  }
-  for (std::size_t byte = 0; byte < rotation_bytes; ++byte) at[byte] = static_cast<char>(bits >> (8 * byte));
-  return at + rotation_bytes;
+char* put_rotation(char* at, const glm::dquat& q) { return coding::put_rotation_word(at, coding::rotation_word(q)); }
+
+char* put_header(char* at, std::uint16_t version, int flags, std::uint32_t id, std::uint64_t frame, std::uint32_t characters,
+                 double time) {
+  at = std::copy(std::begin(binary_magic), std::end(binary_magic), at);
+  at = put(at, version);
+  at = put(at, static_cast<std::uint16_t>(flags));
+  at = put(at, id);
+  at = put(at, characters);
+  at = put(at, frame);
+  return put(at, time);
 }
 
 // What a string holds beyond the characters kept in the object itself.
@@ -134,14 +127,14 @@ std::size_t memory_of(const std::vector<Element>& elements) {
 std::size_t WalkStream::Character::memory_bytes() const {
   std::size_t bytes = memory_of(humanoid) + memory_of(walk_key) + memory_of(clip_humanoid) + memory_of(encoded_rotations);
   bytes += memory_of(spec.changes) + (spec.path ? spec.path->memory_bytes() : 0);
-  bytes += memory_of(sampled.local_rotations) + memory_of(pose.local_rotations);
+  bytes += memory_of(sampled.local_rotations) + memory_of(pose.local_rotations) + memory_of(rotation_tracks);
   return bytes + memory_of(world.positions) + memory_of(world.orientations);
 }
 
 std::size_t WalkStream::memory_bytes() const {
   // A walk is made by make_shared: the object and the shared count, in one allocation.
   constexpr std::size_t shared_count_bytes = 2 * sizeof(long) + sizeof(void*);
-  std::size_t bytes = memory_of(characters_) + memory_of(sample_source_);
+  std::size_t bytes = memory_of(characters_) + memory_of(sample_source_) + memory_of(segment_residuals_) + memory_of(segment_whole_);
   std::unordered_set<const motion::Walk*> walks;
   for (const Character& character : characters_) {
     bytes += character.memory_bytes();
@@ -149,11 +142,11 @@ std::size_t WalkStream::memory_bytes() const {
       bytes += sizeof(motion::Walk) + shared_count_bytes + character.walk->memory_bytes();
     }
   }
-  return bytes + (encoding_ == FrameEncoding::json ? json_bound_ : binary_size_);
+  return bytes + (layout_.encoding == FrameEncoding::json ? json_bound_ : binary_size_);
 }
 
-WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, FrameEncoding encoding, bool positions)
-    : characters_(std::move(characters)), timing_(timing), encoding_(encoding), positions_(positions) {
+WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, FrameLayout layout)
+    : characters_(std::move(characters)), timing_(timing), layout_(layout) {
   characters_changed();
 }
 
@@ -163,13 +156,27 @@ void WalkStream::characters_changed() {
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     sample_source_[c] = first_of_walk.emplace(characters_[c].walk_key, c).first->second;
   }
+  const bool positions = layout_.positions;
   json_bound_ = 128;
   binary_size_ = binary_header_bytes;
-  for (const Character& character : characters_) {
+  std::size_t most_joints = 0;
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    Character& character = characters_[c];
     const std::size_t joints = character.pose.local_rotations.size();
-    json_bound_ += 64 + json_number_bound * (3 + 4 * joints + (positions_ ? 3 * joints : 0));
-    binary_size_ += 2 + 12 + rotation_bytes * joints + (positions_ ? 12 * joints + contact_bytes : 0);
-    if (positions_) json_bound_ += 128 + json_number_bound * 12;
+    most_joints = std::max(most_joints, joints);
+    json_bound_ += 64 + json_number_bound * (3 + 4 * joints + (positions ? 3 * joints : 0));
+    if (positions) json_bound_ += 128 + json_number_bound * 12;
+    if (layout_.encoding == FrameEncoding::delta) {
+      binary_size_ += delta_character_bound + delta_joint_bound * joints;
+      character.rotation_tracks.resize(sample_source_[c] == c ? joints - 1 : 0);
+    } else {
+      binary_size_ += 2 + 12 + rotation_bytes * joints + (positions ? 12 * joints + contact_bytes : 0);
+    }
+  }
+  if (layout_.encoding == FrameEncoding::delta) {
+    segment_residuals_.resize(3 * most_joints);
+    segment_whole_.resize(most_joints);
+    keyframe_next_ = true;  // the characters of a walk have changed: so have the tracks they share
   }
 }
 
@@ -182,36 +189,47 @@ std::size_t WalkStream::character_count() const { return characters_.size(); }
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
   const double time = time_of(frame);
   for (std::size_t c = 0; c < characters_.size(); ++c) {
-    if (sample_source_[c] != c) continue;
-    characters_[c].sample(time);
-    encode_rotations(characters_[c]);
+    if (sample_source_[c] == c) characters_[c].sample(time);
   }
   for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
-  if (encoding_ == FrameEncoding::json) {
-    write_json(id, frame, out);
-  } else {
-    write_binary(id, frame, out);
+  const bool keyframe = layout_.encoding == FrameEncoding::delta && keyframe_due(frame);
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    if (sample_source_[c] == c) encode_rotations(characters_[c], keyframe);
   }
+  switch (layout_.encoding) {
+    case FrameEncoding::json: return write_json(id, frame, out);
+    case FrameEncoding::binary: return write_binary(id, frame, out);
+    case FrameEncoding::delta: return write_delta(id, frame, keyframe, out);
+  }
+}
+
+bool WalkStream::keyframe_due(std::uint64_t frame) const {
+  if (keyframe_next_ || !last_frame_ || frame != *last_frame_ + 1 || frames_since_keyframe_ + 1 >= layout_.keyframe_interval) {
+    return true;
+  }
+  return !std::all_of(characters_.begin(), characters_.end(), [](const Character& character) {
+    return coding::root_fits_delta(character.root_track, coding::root_steps(character.pose.root_translation));
+  });
 }
 
 // A character's pose from its walk's or clip's sample: only the root moves, unless positions need it all.
 void WalkStream::place(Character& character, const Character& source) {
   const motion::Pose& sampled = source.sampled;
   character.pose.root_translation = sampled.root_translation;
-  if (positions_) {
+  if (layout_.positions) {
     std::copy(sampled.local_rotations.begin(), sampled.local_rotations.end(), character.pose.local_rotations.begin());
   } else {
     character.pose.local_rotations[0] = sampled.local_rotations[0];
   }
   motion::place_on_ground(*character.skeleton, character.placement, character.pose);
-  if (positions_) motion::forward_kinematics(*character.skeleton, character.pose, character.world);
+  if (layout_.positions) motion::forward_kinematics(*character.skeleton, character.pose, character.world);
 }
 
 // The rotations after the root's, as a frame carries them, into the walk's first character.
-void WalkStream::encode_rotations(Character& source) const {
+void WalkStream::encode_rotations(Character& source, bool keyframe) {
   const auto& rotations = source.sampled.local_rotations;
   std::string& encoded = source.encoded_rotations;
-  if (encoding_ == FrameEncoding::json) {
+  if (layout_.encoding == FrameEncoding::json) {
     encoded.clear();
     const std::size_t bound = (rotations.size() - 1) * (8 + 4 * json_number_bound);
     if (encoded.capacity() < bound) encoded.reserve(bound);  // once: no frame allocates after the first
@@ -221,9 +239,23 @@ void WalkStream::encode_rotations(Character& source) const {
     }
     return;
   }
-  encoded.resize(rotation_bytes * (rotations.size() - 1));
-  char* at = encoded.data();
-  for (std::size_t j = 1; j < rotations.size(); ++j) at = put_rotation(at, rotations[j]);
+  const std::span<const glm::dquat> rest(rotations.begin() + 1, rotations.end());
+  if (layout_.encoding == FrameEncoding::binary) {
+    encoded.resize(rotation_bytes * rest.size());
+    char* at = encoded.data();
+    for (const glm::dquat& rotation : rest) at = put_rotation(at, rotation);
+    return;
+  }
+  encoded.resize(delta_joint_bound * rotations.size());
+  char* end = nullptr;
+  if (keyframe) {
+    end = coding::put_rotations_whole(encoded.data(), source.rotation_tracks, rest);
+  } else {
+    coding::BitWriter bits(encoded.data());
+    coding::put_rotations_delta(bits, source.rotation_tracks, rest, segment_scratch());
+    end = bits.finish();
+  }
+  encoded.resize(static_cast<std::size_t>(end - encoded.data()));
 }
 
 void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& out) {
@@ -246,7 +278,7 @@ void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& 
     append_rotation(out, character.pose.local_rotations[0]);
     out.append(characters_[sample_source_[c]].encoded_rotations);
     out.push_back(']');
-    if (positions_) {
+    if (layout_.positions) {
       out.append(R"(,"positions":[)");
       for (std::size_t j = 0; j < character.world.positions.size(); ++j) {
         if (j > 0) out.push_back(',');
@@ -282,14 +314,9 @@ void WalkStream::write_json(std::uint32_t id, std::uint64_t frame, std::string& 
 
 void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string& out) {
   out.resize(binary_size_);
-  char* at = out.data();
-  at = std::copy(std::begin(binary_magic), std::end(binary_magic), at);
-  at = put(at, binary_version);
-  at = put(at, positions_ ? static_cast<std::uint16_t>(flag_positions | flag_contacts) : std::uint16_t{0});
-  at = put(at, id);
-  at = put(at, static_cast<std::uint32_t>(characters_.size()));
-  at = put(at, frame);
-  at = put(at, time_of(frame));
+  const bool positions = layout_.positions;
+  char* at = put_header(out.data(), binary_version, positions ? flag_positions | flag_contacts : 0, id, frame,
+                        static_cast<std::uint32_t>(characters_.size()), time_of(frame));
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     const Character& character = characters_[c];
     const std::string& rotations = characters_[sample_source_[c]].encoded_rotations;
@@ -297,7 +324,7 @@ void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string
     at = put_vector(at, character.pose.root_translation);
     at = put_rotation(at, character.pose.local_rotations[0]);
     at = std::copy(rotations.begin(), rotations.end(), at);
-    if (positions_) {
+    if (positions) {
       for (const glm::dvec3& position : character.world.positions) at = put_vector(at, position);
       const FrameContacts contacts =
           frame_contacts(character.feet, character.world, characters_[sample_source_[c]].contacts);
@@ -310,6 +337,38 @@ void WalkStream::write_binary(std::uint32_t id, std::uint64_t frame, std::string
     }
   }
 }
+
+// Each character: a keyframe's joint count, root steps and root rotation word, or the codes of its
+// root translation and rotation; then its walk's other rotations, encoded once for the walk.
+void WalkStream::write_delta(std::uint32_t id, std::uint64_t frame, bool keyframe, std::string& out) {
+  out.resize(binary_size_);
+  char* at = put_header(out.data(), delta_version, keyframe ? flag_keyframe : 0, id, frame,
+                        static_cast<std::uint32_t>(characters_.size()), time_of(frame));
+  for (std::size_t c = 0; c < characters_.size(); ++c) {
+    Character& character = characters_[c];
+    const std::array<std::int64_t, 3> steps = coding::root_steps(character.pose.root_translation);
+    const std::span<const glm::dquat> root_rotation(character.pose.local_rotations.data(), 1);
+    if (keyframe) {
+      at = put(at, static_cast<std::uint16_t>(character.pose.local_rotations.size()));
+      for (const std::int64_t step : steps) at = put(at, step);
+      character.root_track.reset(steps);
+      at = coding::put_rotations_whole(at, {&character.root_rotation_track, 1}, root_rotation);
+    } else {
+      coding::BitWriter bits(at);
+      coding::put_root_delta(bits, character.root_track, steps);
+      coding::put_rotations_delta(bits, {&character.root_rotation_track, 1}, root_rotation, segment_scratch());
+      at = bits.finish();
+    }
+    const std::string& rotations = characters_[sample_source_[c]].encoded_rotations;
+    at = std::copy(rotations.begin(), rotations.end(), at);
+  }
+  out.resize(static_cast<std::size_t>(at - out.data()));
+  last_frame_ = frame;
+  frames_since_keyframe_ = keyframe ? 0 : frames_since_keyframe_ + 1;
+  keyframe_next_ = false;
+}
+
+coding::SegmentScratch WalkStream::segment_scratch() { return {segment_residuals_, segment_whole_}; }
 
 std::string stream_closed_event(std::uint32_t id, std::string_view reason, const StreamTotals& totals) {
   std::string event = R"({"event":"stream.closed","stream":)";

@@ -7,8 +7,10 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "clip_player.h"
+#include "frame_coding.h"
 #include "strider/motion/foot.h"
 #include "strider/motion/pose.h"
 #include "strider/motion/walk.h"
@@ -71,6 +73,11 @@ struct WalkStream::Character {
   // Of the first character of a walk: the frame's rotations of every joint but the root, encoded
   // once for every character of the walk (placing a walk turns its root only).
   std::string encoded_rotations;
+  // Delta frames: the tracks of the character's root translation and rotation, and of the first
+  // character of a walk, those of the other joints.
+  coding::RootTrack root_track;
+  coding::JointTrack root_rotation_track;
+  std::vector<coding::JointTrack> rotation_tracks;
   motion::Pose pose;     // placed
   motion::WorldPose world;
 };

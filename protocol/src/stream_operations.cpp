@@ -1,10 +1,13 @@
 // gait.stream, stream.update and stream.stop: streams of walking frames, kept by the connection.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -41,13 +44,37 @@ StreamHost& host_of(Context& context) {
   return *context.streams;
 }
 
-FrameEncoding encoding_of(const Object& fields) {
-  const auto field = fields.optional("encoding");
-  if (!field) return FrameEncoding::json;
-  const std::string& name = field->string();
-  if (name == "json") return FrameEncoding::json;
-  if (name == "binary") return FrameEncoding::binary;
-  field->reject("expected \"json\" or \"binary\"");
+constexpr std::array<std::pair<std::string_view, FrameEncoding>, 3> encoding_names = {
+    {{"json", FrameEncoding::json}, {"binary", FrameEncoding::binary}, {"delta", FrameEncoding::delta}}};
+
+std::string_view name_of(FrameEncoding encoding) {
+  return std::find_if(encoding_names.begin(), encoding_names.end(), [&](const auto& named) { return named.second == encoding; })->first;
+}
+
+// A keyframe at least every this many delta frames: from one a frame to one every 60 s at 60 fps.
+constexpr double max_keyframe_interval = 3600.0;
+
+FrameLayout layout_of(const Object& fields) {
+  FrameLayout layout;
+  if (const auto field = fields.optional("encoding")) {
+    const std::string& name = field->string();
+    const auto named = std::find_if(encoding_names.begin(), encoding_names.end(), [&](const auto& entry) { return entry.first == name; });
+    if (named == encoding_names.end()) field->reject("expected \"json\", \"binary\" or \"delta\"");
+    layout.encoding = named->second;
+  }
+  layout.positions = fields.boolean_or("positions", false);
+  const auto interval = fields.optional("keyframe_interval");
+  if (layout.encoding != FrameEncoding::delta) {
+    if (interval) interval->reject("is for delta frames");
+    return layout;
+  }
+  if (layout.positions) fields.required("positions").reject("delta frames carry no positions: ask for binary frames");
+  if (interval) {
+    const std::uint64_t frames = whole_number_of(*interval, 1.0);
+    if (frames > max_keyframe_interval) interval->reject("expected a whole number from 1 to 3600");
+    layout.keyframe_interval = static_cast<std::uint32_t>(frames);
+  }
+  return layout;
 }
 
 motion::GroundPlacement placement_of(const Object& fields) {
@@ -159,7 +186,8 @@ Json totals_json(std::uint32_t id, const StreamTotals& totals) {
 }  // namespace
 
 Json gait_stream(const Field& request, Context& context) {
-  const Object fields = operation_fields(request, {"characters", "fps", "start_frame", "frames", "encoding", "positions"});
+  const Object fields =
+      operation_fields(request, {"characters", "fps", "start_frame", "frames", "encoding", "positions", "keyframe_interval"});
   StreamHost& host = host_of(context);
   const Limits& limits = context.options.limits;
   if (host.stream_count() >= limits.max_streams_per_connection) {
@@ -170,17 +198,17 @@ Json gait_stream(const Field& request, Context& context) {
   timing.fps = fps_of(fields, limits);
   if (const auto start = fields.optional("start_frame")) timing.first_frame = whole_number_of(*start, 0.0);
   if (const auto frames = fields.optional("frames")) timing.end_frame = timing.first_frame + whole_number_of(*frames, 1.0);
-  const FrameEncoding encoding = encoding_of(fields);
-  const bool positions = fields.boolean_or("positions", false);
+  const FrameLayout layout = layout_of(fields);
   std::vector<WalkStream::Character> characters = characters_of(fields.required("characters"), context);
   Json result = {{"stream", 0},
                  {"fps", timing.fps},
                  {"start_frame", timing.first_frame},
-                 {"encoding", encoding == FrameEncoding::json ? "json" : "binary"},
-                 {"positions", positions}};
+                 {"encoding", name_of(layout.encoding)},
+                 {"positions", layout.positions}};
+  if (layout.encoding == FrameEncoding::delta) result["keyframe_interval"] = layout.keyframe_interval;
   if (timing.end_frame) result["end_frame"] = *timing.end_frame;
   result.update(characters_json(characters));
-  const auto id = host.start(std::make_unique<WalkStream>(std::move(characters), timing, encoding, positions));
+  const auto id = host.start(std::make_unique<WalkStream>(std::move(characters), timing, layout));
   if (!id) fail(ErrorCode::overloaded, "the server's memory budget (max_memory_bytes) has no room for the stream; try again later");
   result["stream"] = *id;
   return result;

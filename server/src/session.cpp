@@ -299,7 +299,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
         stream.writing.swap(stream.pending);
         stream.queued = false;
         ++stream.sent;  // from now on: a stream that ends while it is written counts it (its client gets it)
-        const bool binary = stream.stream->encoding() == protocol::FrameEncoding::binary;
+        const bool binary = stream.stream->encoding() != protocol::FrameEncoding::json;
         ec = co_await write(stream.writing, binary ? Payload::binary : Payload::text);
         queued(-static_cast<std::int64_t>(stream.writing.size()));
         if (!ec) state_->metrics.frame_sent();
@@ -379,6 +379,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
 
   void push_frame(StreamState& stream) {
     const auto stale = static_cast<std::int64_t>(stream.queued ? stream.pending.size() : 0);
+    if (stream.queued) stream.stream->lose_last_frame();
     stream.stream->write_frame(stream.id, stream.next_frame, stream.pending);
     queued(static_cast<std::int64_t>(stream.pending.size()) - stale);
     if (stream.queued) {

@@ -1,9 +1,12 @@
 // strider::client against the real striderd: typed calls over both transports, typed errors,
 // frames in both encodings, and a stream that outlives a server restart.
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <boost/asio/ip/tcp.hpp>
 #include <catch2/catch.hpp>
@@ -175,7 +178,7 @@ TEST_CASE("binary frames decode to the JSON frames' poses", "[client]") {
 
 TEST_CASE("header-only decoding gives each frame's stream, number and time and no poses", "[client]") {
   Daemon daemon;
-  for (const char* encoding : {"json", "binary"}) {
+  for (const char* encoding : {"json", "binary", "delta"}) {
     const Json request = {{"fps", 60}, {"frames", 4}, {"start_frame", 12}, {"encoding", encoding}, {"characters", walkers(3)}};
     Stream full(ws_of(daemon), request);
     Stream header(ws_of(daemon), request, 50, FrameDecoding::header);
@@ -192,6 +195,38 @@ TEST_CASE("header-only decoding gives each frame's stream, number and time and n
     }
     CHECK_FALSE(header.next());  // the closed event is still read: the stream has finished
   }
+}
+
+// The reader stops for longer than the socket's buffers take to fill: the server replaces frames
+// waiting behind it by newer ones, and each frame after such a loss must be a keyframe.
+TEST_CASE("a delta stream read slowly, its stale frames dropped, decodes to the binary frames' poses", "[client]") {
+  Daemon daemon({"--slow-reader-seconds", "20"});
+  const Json crowd = {{"fps", 60}, {"frames", 300}, {"encoding", "delta"}, {"keyframe_interval", 3600}, {"characters", walkers(2000)}};
+  const Json reference = {{"fps", 60}, {"frames", 300}, {"encoding", "binary"}, {"characters", walkers(1)}};
+  Stream slow(tcp_of(daemon), crowd);
+  Stream unbroken(tcp_of(daemon), reference);
+  std::map<std::uint64_t, Frame> expected;
+  std::vector<Frame> received;
+  for (int read = 0; auto frame = slow.next(); ++read) {
+    if (read == 10) std::this_thread::sleep_for(std::chrono::seconds(2));
+    REQUIRE(frame->characters.size() == 2000);
+    frame->characters.resize(1);
+    received.push_back(std::move(*frame));
+  }
+  while (auto frame = unbroken.next()) expected[frame->seq] = std::move(*frame);
+  std::size_t gaps = 0;
+  for (std::size_t i = 0; i < received.size(); ++i) {
+    if (i > 0 && received[i].seq != received[i - 1].seq + 1) ++gaps;
+    const auto same = expected.find(received[i].seq);
+    if (same == expected.end()) continue;
+    CHECK(received[i].characters[0].rotations == same->second.characters[0].rotations);
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      CHECK(received[i].characters[0].root[axis] == Approx(same->second.characters[0].root[axis]).margin(1e-4));
+    }
+  }
+  CHECK(gaps > 0);
+  CHECK(received.back().seq == 299);
+  CHECK(slow.reconnects() == 0);
 }
 
 TEST_CASE("a frame that claims more than its bytes hold, or a stream beyond 32 bits, is refused", "[client]") {

@@ -14,6 +14,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <nlohmann/json.hpp>
 
+#include "strider/client/client.h"
 #include "strider/protocol/service.h"
 #include "strider/protocol/stream.h"
 
@@ -477,4 +478,136 @@ TEST_CASE("a stream plays a clip looped, on its own humanoid or retargeted, besi
             .at("field") == "$.characters[0].gait");
   CHECK(error_of(service, host, stream_request(json::array({{{"humanoid", "Little"}, {"clip", "Little"}}}))).at("field") ==
         "$.characters[0].clip");
+}
+
+// Delta frames, decoded by the client library's FrameDecoder as a client would.
+namespace {
+
+using strider::client::FrameDecoder;
+
+json delta_crowd_request(const char* encoding) {
+  json characters = json::array();
+  for (int i = 0; i < 4; ++i) {
+    const double x = 3.0 * i;
+    characters.push_back({{"humanoid", "Little"}, {"gait", {{"velocity", 4.0 + 0.5 * i}}}, {"path", {{x, 0}, {x, 10}, {x + 5, 15}}}});
+  }
+  characters.push_back({{"humanoid", "Little"}, {"start", {-4, 2}}, {"heading", 0.5}});
+  characters.push_back({{"humanoid", "Little"}, {"start", {-8, 2}}, {"heading", -0.5}});  // the same walk
+  json request = stream_request(std::move(characters));
+  request["encoding"] = encoding;
+  if (std::string(encoding) == "delta") request["keyframe_interval"] = 25;
+  return request;
+}
+
+bool is_keyframe(const std::string& frame) { return (read_at<std::uint16_t>(frame, 6) & 4u) != 0; }
+
+}  // namespace
+
+TEST_CASE("delta frames decode to the binary frames' rotations exactly and their roots within 2^-17 model units", "[protocol][stream][delta]") {
+  Service service;
+  Host host;
+  const json started = result_of(service, host, delta_crowd_request("delta"));
+  CHECK(started.at("encoding") == "delta");
+  CHECK(started.at("keyframe_interval") == 25);
+  result_of(service, host, delta_crowd_request("binary"));
+  FrameDecoder delta_decoder;
+  FrameDecoder binary_decoder;
+  for (std::uint64_t n = 0; n < 400; ++n) {
+    if (n == 130) {
+      for (std::uint32_t id : {7u, 8u}) {
+        host.next_frame[id] = n;
+        result_of(service, host, {{"op", "stream.update"}, {"stream", id}, {"character", 2}, {"gait", {{"velocity", 7.0}}}});
+      }
+    }
+    const std::string bytes = host.frame(7, n);
+    CHECK(is_keyframe(bytes) == (n < 130 ? n % 25 == 0 : (n - 130) % 25 == 0));  // the update makes one
+    const auto delta = delta_decoder.decode(bytes, true);
+    const auto binary = binary_decoder.decode(host.frame(8, n), true);
+    CHECK(delta.seq == n);
+    REQUIRE(delta.characters.size() == binary.characters.size());
+    for (std::size_t c = 0; c < delta.characters.size(); ++c) {
+      const auto& got = delta.characters[c];
+      const auto& expected = binary.characters[c];
+      CHECK(got.rotations == expected.rotations);
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        // The binary root is a float: within 2^-24 of its size, beside the delta's 2^-17.
+        const double margin = std::ldexp(1.0, -17) + std::ldexp(std::abs(expected.root[axis]), -24);
+        CHECK(got.root[axis] == Approx(expected.root[axis]).margin(margin));
+      }
+    }
+  }
+}
+
+TEST_CASE("a delta frame is a keyframe after a frame skipped or lost, so that a client can always decode", "[protocol][stream][delta]") {
+  Service service;
+  Host host;
+  result_of(service, host, delta_crowd_request("delta"));
+  WalkStream& stream = *host.streams.at(7);
+  FrameDecoder decoder;
+  std::string frame;
+  const auto send = [&](std::uint64_t n) {
+    stream.write_frame(7, n, frame);
+    return is_keyframe(frame);
+  };
+  CHECK(send(0));
+  CHECK_FALSE(send(1));
+  CHECK_THROWS_AS(decoder.decode(frame, true), strider::client::ConnectionError);  // without frame 0
+  CHECK(send(5));  // frames 2 to 4 skipped
+  decoder.decode(frame, true);
+  CHECK_FALSE(send(6));
+  stream.lose_last_frame();  // frame 6 replaced, where it waited, by frame 7
+  CHECK(send(7));
+  CHECK(decoder.decode(frame, true).seq == 7);
+  CHECK_FALSE(send(8));
+  CHECK(decoder.decode(frame, true).seq == 8);
+  CHECK_FALSE(send(9));
+  CHECK_FALSE(send(10));
+  CHECK_THROWS_AS(decoder.decode(frame, true), strider::client::ConnectionError);  // without frame 9
+}
+
+TEST_CASE("delta frames of a crowd on its own walks take under 64 bytes a character, keyframes included", "[protocol][stream][delta]") {
+  Service service;
+  Host host;
+  json characters = json::array();
+  for (int i = 0; i < 20; ++i) {
+    const double x = 2.0 * i;
+    characters.push_back({{"humanoid", "Little"},
+                          {"gait", {{"velocity", 3.0 + 0.2 * i}}},
+                          {"path", {{x, 0}, {x + 0.5 * i, 20}, {x - 10, 40}}}});
+  }
+  json request = stream_request(characters);
+  request["encoding"] = "delta";
+  result_of(service, host, request);
+  request["encoding"] = "binary";
+  result_of(service, host, request);
+  std::size_t delta_bytes = 0;
+  std::size_t binary_bytes = 0;
+  for (std::uint64_t n = 0; n < 600; ++n) {
+    delta_bytes += host.frame(7, n).size();
+    binary_bytes += host.frame(8, n).size();
+  }
+  const double per_character_frame = static_cast<double>(delta_bytes) / (600.0 * 20.0);
+  CHECK(binary_bytes == 600 * (32 + 20 * 164));
+  CAPTURE(per_character_frame);
+  CHECK(per_character_frame < 64.0);
+  CHECK(per_character_frame > 20.0);  // a walk's joints move: it is a coding, not a copy
+}
+
+TEST_CASE("gait.stream refuses delta frames with positions, and keyframe intervals out of range or without delta frames", "[protocol][stream][delta]") {
+  Service service;
+  Host host;
+  json request = stream_request();
+  request["encoding"] = "delta";
+  request["positions"] = true;
+  CHECK(error_of(service, host, request).at("field") == "$.positions");
+  request.erase("positions");
+  for (const json& interval : {json(0), json(3601), json(2.5), json("60")}) {
+    request["keyframe_interval"] = interval;
+    CHECK(error_of(service, host, request).at("field") == "$.keyframe_interval");
+  }
+  request["keyframe_interval"] = 3600;
+  CHECK(result_of(service, host, request).at("keyframe_interval") == 3600);
+  request["encoding"] = "binary";
+  CHECK(error_of(service, host, request).at("field") == "$.keyframe_interval");
+  CHECK(host.streams.size() == 1);
 }

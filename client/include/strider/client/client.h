@@ -98,6 +98,28 @@ struct Frame {
 // spend its cores on poses.
 enum class FrameDecoding { poses, header };
 
+class DeltaStream;  // a stream's delta frames, decoded up to its last
+
+// Decodes frames as the server sends them: a JSON frame event's text, or a binary frame's bytes.
+// A delta frame (PROTOCOL.md, "Delta frames") is decoded against the frame before it of its stream,
+// which the decoder keeps from the stream's keyframe on; decoding a frame's header keeps nothing.
+// A frame it cannot read is ConnectionError (or a JSON parse error), and its stream is forgotten.
+class FrameDecoder {
+ public:
+  FrameDecoder();
+  ~FrameDecoder();
+  FrameDecoder(FrameDecoder&&) noexcept;
+  FrameDecoder& operator=(FrameDecoder&&) noexcept;
+
+  Frame decode(const std::string& message, bool binary, FrameDecoding decoding = FrameDecoding::poses);
+  void forget(std::uint32_t stream);  // the stream has ended
+
+ private:
+  Frame decode_binary(const std::string& bytes, FrameDecoding decoding);
+
+  std::map<std::uint32_t, std::unique_ptr<DeltaStream>> delta_streams_;
+};
+
 class Connection;  // the transport
 
 class Client {
@@ -139,6 +161,7 @@ class Client {
   std::unique_ptr<Connection> connection_;
   std::uint64_t next_id_ = 1;
   std::deque<std::pair<bool, std::string>> early_;  // frames and events read while waiting for a reply
+  FrameDecoder decoder_;
 };
 
 // A stream that survives its connection: on a broken connection it reconnects and starts the
@@ -175,7 +198,7 @@ class Stream {
   bool done_ = false;
 };
 
-// Decodes a frame as the server sends it: a JSON frame event's text, or a binary frame's bytes.
+// Decodes a frame as a fresh FrameDecoder would: a delta frame only when it is a keyframe.
 Frame decode_frame(const std::string& message, bool binary, FrameDecoding decoding = FrameDecoding::poses);
 
 }  // namespace strider::client

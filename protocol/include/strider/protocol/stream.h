@@ -17,7 +17,19 @@
 
 namespace strider::protocol {
 
-enum class FrameEncoding { json, binary };
+namespace coding {
+struct SegmentScratch;
+}
+
+enum class FrameEncoding { json, binary, delta };
+
+// What a stream's frames carry. Delta frames carry no positions, and every keyframe_interval-th of
+// them (at least) is a keyframe.
+struct FrameLayout {
+  FrameEncoding encoding = FrameEncoding::json;
+  bool positions = false;
+  std::uint32_t keyframe_interval = 60;
+};
 
 // How a stream's frames are laid out and when they are due.
 struct StreamTiming {
@@ -30,19 +42,23 @@ class WalkStream {
  public:
   struct Character;  // a humanoid, its walk, and the poses it is sampled into
 
-  WalkStream(std::vector<Character> characters, StreamTiming timing, FrameEncoding encoding, bool positions);
+  WalkStream(std::vector<Character> characters, StreamTiming timing, FrameLayout layout);
   ~WalkStream();
   WalkStream(WalkStream&&) noexcept;
   WalkStream& operator=(WalkStream&&) noexcept;
 
   const StreamTiming& timing() const { return timing_; }
-  FrameEncoding encoding() const { return encoding_; }
+  FrameEncoding encoding() const { return layout_.encoding; }
   std::size_t character_count() const;
   double time_of(std::uint64_t frame) const { return static_cast<double>(frame) / timing_.fps; }
 
   // Writes frame `frame` of the stream numbered `id` into `out`, replacing what it held: a JSON
   // object without a newline, or a binary frame. Allocates nothing once `out` has held a frame.
+  // A delta frame is against the frame written before it, so it is a keyframe when that was not
+  // frame - 1, or was lost.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
+  // The frame written last will not reach the client (a newer one replaces it where it waits).
+  void lose_last_frame() { keyframe_next_ = true; }
 
   // An estimate of the heap bytes the stream holds: its walks, each once however many characters
   // share it, with the walks of every gait of its changes; each character's walk spec, poses,
@@ -59,17 +75,26 @@ class WalkStream {
 
  private:
   void place(Character& character, const Character& source);
-  void encode_rotations(Character& source) const;
+  bool keyframe_due(std::uint64_t frame) const;
+  coding::SegmentScratch segment_scratch();
+  void encode_rotations(Character& source, bool keyframe);
   void write_json(std::uint32_t id, std::uint64_t frame, std::string& out);
   void write_binary(std::uint32_t id, std::uint64_t frame, std::string& out);
+  void write_delta(std::uint32_t id, std::uint64_t frame, bool keyframe, std::string& out);
 
   std::vector<Character> characters_;
   std::vector<std::size_t> sample_source_;  // per character, the first character of its walk
   std::size_t json_bound_ = 0;   // bytes a JSON frame may take at most
-  std::size_t binary_size_ = 0;  // bytes of a binary frame
+  std::size_t binary_size_ = 0;  // bytes of a binary frame; for delta frames, of a frame at most
   StreamTiming timing_;
-  FrameEncoding encoding_;
-  bool positions_;
+  FrameLayout layout_;
+  // Delta frames: the frame written last, frames since the last keyframe, and whether the next must
+  // be one; per joint of a segment, its residuals and whether it goes whole.
+  std::optional<std::uint64_t> last_frame_;
+  std::uint32_t frames_since_keyframe_ = 0;
+  bool keyframe_next_ = true;
+  std::vector<std::uint32_t> segment_residuals_;
+  std::vector<std::uint8_t> segment_whole_;
 };
 
 // What a stream had sent when it ended, and where a client resumes it.
