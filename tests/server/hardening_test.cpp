@@ -260,19 +260,25 @@ TEST_CASE("a connection pipelining thousands of requests gets every reply in ord
   healthy.check_kept_their_rate();
 }
 
+// A new client, kept in `clients` (on one io_context: the test's own descriptors are limited too),
+// and the reply to its humanoid.list numbered `id`.
+json reply_to_new_client(asio::io_context& io, std::vector<std::unique_ptr<tcp::socket>>& clients, unsigned short port, int id) {
+  clients.push_back(std::make_unique<tcp::socket>(io));
+  clients.back()->connect({asio::ip::make_address("127.0.0.1"), port});
+  asio::write(*clients.back(), asio::buffer(json({{"id", id}, {"op", "humanoid.list"}}).dump() + "\n"));
+  asio::streambuf line;
+  asio::read_until(*clients.back(), line, '\n');
+  return json::parse(std::string(asio::buffers_begin(line.data()), asio::buffers_end(line.data())));
+}
+
 TEST_CASE("out of file descriptors, clients past the room get overloaded and the server does not spin", "[hardening]") {
   Daemon daemon({}, 128);  // max_connections 1024 by default: lowered to what 128 descriptors allow
   const HealthyStreams healthy(daemon);
-  asio::io_context io;  // one for all the clients: the test's own descriptors are limited too
+  asio::io_context io;
   std::vector<std::unique_ptr<tcp::socket>> clients;
   int overloaded = 0;
   for (int i = 0; i < 150; ++i) {
-    clients.push_back(std::make_unique<tcp::socket>(io));
-    clients.back()->connect({asio::ip::make_address("127.0.0.1"), daemon.tcp_port()});
-    asio::write(*clients.back(), asio::buffer(json({{"id", i}, {"op", "humanoid.list"}}).dump() + "\n"));
-    asio::streambuf line;
-    asio::read_until(*clients.back(), line, '\n');
-    const json reply = json::parse(std::string(asio::buffers_begin(line.data()), asio::buffers_end(line.data())));
+    const json reply = reply_to_new_client(io, clients, daemon.tcp_port(), i);
     if (reply["ok"] == false) {
       CHECK(reply["error"]["code"] == "overloaded");
       ++overloaded;
@@ -313,12 +319,7 @@ TEST_CASE("when the process runs out of descriptors below max_connections, each 
   int served = 0;
   int told_why = 0;
   for (int i = 0; i < 40; ++i) {
-    clients.push_back(std::make_unique<tcp::socket>(io));
-    clients.back()->connect({asio::ip::make_address("127.0.0.1"), daemon.tcp_port()});
-    asio::write(*clients.back(), asio::buffer(json({{"id", i}, {"op", "humanoid.list"}}).dump() + "\n"));
-    asio::streambuf line;
-    asio::read_until(*clients.back(), line, '\n');
-    const json reply = json::parse(std::string(asio::buffers_begin(line.data()), asio::buffers_end(line.data())));
+    const json reply = reply_to_new_client(io, clients, daemon.tcp_port(), i);
     if (reply["ok"] == true) {
       ++served;
     } else if (reply["error"]["code"] == "overloaded" &&
