@@ -232,15 +232,21 @@ void DeltaStream::read_delta(const std::string& bytes, const BinaryHeader& heade
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     Character& character = characters_[c];
     BitReader root_bits(bytes, at);
-    const int order = static_cast<int>(root_bits.get(5));
     std::array<std::int64_t, 3> steps{};
+    const bool whole = root_bits.get(1) != 0;
+    const int order = whole ? 0 : static_cast<int>(root_bits.get(5));
     for (std::size_t i = 0; i < 3; ++i) {
+      if (whole) {
+        const std::uint64_t low = root_bits.get(32);
+        steps[i] = static_cast<std::int64_t>(low | (root_bits.get(32) << 32));
+        continue;
+      }
       const auto residual = static_cast<std::uint64_t>(root_bits.get_residual(order));
       steps[i] = static_cast<std::int64_t>(static_cast<std::uint64_t>(character.root.predicted(i)) + residual);
     }
     character.root.before = character.root.last;
     character.root.last = steps;
-    character.root.both = true;
+    character.root.both = !whole;
     read_rotations(root_bits, std::span(character.joints).first(1));
     BitReader rest_bits(bytes, root_bits.finish());
     read_rotations(rest_bits, std::span(character.joints).subspan(1));

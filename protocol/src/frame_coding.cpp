@@ -145,16 +145,20 @@ char* BitWriter::finish() {
   return at_;
 }
 
-bool root_fits_delta(const RootTrack& track, const std::array<std::int64_t, 3>& steps) {
-  for (std::size_t i = 0; i < 3; ++i) {
-    const std::int64_t predicted = track.predicted(i);
-    // Both are within +-2^47 (coordinates within +-1e9 model units), so the difference is exact.
-    if (std::abs(steps[i] - predicted) > max_root_residual) return false;
-  }
-  return track.known > 0;
-}
-
 void put_root_delta(BitWriter& out, RootTrack& track, const std::array<std::int64_t, 3>& steps) {
+  // Both are within +-2^47 (coordinates within +-1e9 model units), so the residuals are exact.
+  bool whole = track.known == 0;
+  for (std::size_t i = 0; i < 3 && !whole; ++i) whole = std::abs(steps[i] - track.predicted(i)) > max_root_residual;
+  out.put(whole ? 1u : 0u, 1);
+  if (whole) {
+    for (const std::int64_t step : steps) {
+      const auto bits = static_cast<std::uint64_t>(step);
+      out.put(bits, 32);
+      out.put(bits >> 32, 32);
+    }
+    track.reset(steps);
+    return;
+  }
   std::array<std::uint64_t, 3> values{};
   for (std::size_t i = 0; i < 3; ++i) values[i] = zigzag(steps[i] - track.predicted(i));
   const int order = root_order(values);

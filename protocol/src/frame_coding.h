@@ -80,9 +80,9 @@ struct SegmentScratch {
   std::span<std::uint8_t> whole;       // 1 per joint
 };
 
-// Whether the root translation `steps` can be sent against its track: a residual of 2^31 steps or
-// more cannot, and makes its frame a keyframe.
-bool root_fits_delta(const RootTrack& track, const std::array<std::int64_t, 3>& steps);
+// The root translation `steps` against its track: a bit, set when it goes whole (its track knows
+// no value, or a residual is 2^31 steps or more), then the 3 steps whole as 64 bits each, or an
+// order in 5 bits and the residuals' codes. Updates the track.
 void put_root_delta(BitWriter& out, RootTrack& track, const std::array<std::int64_t, 3>& steps);
 
 // A keyframe's segment of rotations: each word whole, its track reset to it.

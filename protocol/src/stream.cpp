@@ -128,13 +128,14 @@ std::size_t WalkStream::Character::memory_bytes() const {
   std::size_t bytes = memory_of(humanoid) + memory_of(walk_key) + memory_of(clip_humanoid) + memory_of(encoded_rotations);
   bytes += memory_of(spec.changes) + (spec.path ? spec.path->memory_bytes() : 0);
   bytes += memory_of(sampled.local_rotations) + memory_of(pose.local_rotations) + memory_of(rotation_tracks);
+  bytes += memory_of(rotation_residuals) + memory_of(rotations_whole);
   return bytes + memory_of(world.positions) + memory_of(world.orientations);
 }
 
 std::size_t WalkStream::memory_bytes() const {
   // A walk is made by make_shared: the object and the shared count, in one allocation.
   constexpr std::size_t shared_count_bytes = 2 * sizeof(long) + sizeof(void*);
-  std::size_t bytes = memory_of(characters_) + memory_of(sample_source_) + memory_of(segment_residuals_) + memory_of(segment_whole_);
+  std::size_t bytes = memory_of(characters_) + memory_of(sample_source_) + memory_of(walk_sources_);
   std::unordered_set<const motion::Walk*> walks;
   for (const Character& character : characters_) {
     bytes += character.memory_bytes();
@@ -153,31 +154,30 @@ WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, F
 void WalkStream::characters_changed() {
   std::unordered_map<std::string_view, std::size_t> first_of_walk;
   sample_source_.resize(characters_.size());
+  walk_sources_.clear();
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     sample_source_[c] = first_of_walk.emplace(characters_[c].walk_key, c).first->second;
+    if (sample_source_[c] == c) walk_sources_.push_back(c);
   }
   const bool positions = layout_.positions;
   json_bound_ = 128;
   binary_size_ = binary_header_bytes;
-  std::size_t most_joints = 0;
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     Character& character = characters_[c];
     const std::size_t joints = character.pose.local_rotations.size();
-    most_joints = std::max(most_joints, joints);
     json_bound_ += 64 + json_number_bound * (3 + 4 * joints + (positions ? 3 * joints : 0));
     if (positions) json_bound_ += 128 + json_number_bound * 12;
     if (layout_.encoding == FrameEncoding::delta) {
       binary_size_ += delta_character_bound + delta_joint_bound * joints;
-      character.rotation_tracks.resize(sample_source_[c] == c ? joints - 1 : 0);
+      const std::size_t rest = sample_source_[c] == c ? joints - 1 : 0;
+      character.rotation_tracks.resize(rest);
+      character.rotation_residuals.resize(3 * rest);
+      character.rotations_whole.resize(rest);
     } else {
       binary_size_ += 2 + 12 + rotation_bytes * joints + (positions ? 12 * joints + contact_bytes : 0);
     }
   }
-  if (layout_.encoding == FrameEncoding::delta) {
-    segment_residuals_.resize(3 * most_joints);
-    segment_whole_.resize(most_joints);
-    keyframe_next_ = true;  // the characters of a walk have changed: so have the tracks they share
-  }
+  if (layout_.encoding == FrameEncoding::delta) keyframe_next_ = true;  // the walks' shared tracks have changed
 }
 
 WalkStream::~WalkStream() = default;
@@ -187,29 +187,37 @@ WalkStream& WalkStream::operator=(WalkStream&&) noexcept = default;
 std::size_t WalkStream::character_count() const { return characters_.size(); }
 
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
-  const double time = time_of(frame);
-  for (std::size_t c = 0; c < characters_.size(); ++c) {
-    if (sample_source_[c] == c) characters_[c].sample(time);
+  begin_frame(frame);
+  sample_walks(0, 1);
+  finish_frame(id, out);
+}
+
+void WalkStream::begin_frame(std::uint64_t frame) {
+  frame_ = frame;
+  keyframe_ = layout_.encoding == FrameEncoding::delta && keyframe_due(frame);
+}
+
+void WalkStream::sample_walks(std::size_t part, std::size_t parts) {
+  const double time = time_of(frame_);
+  const std::size_t walks = walk_sources_.size();
+  for (std::size_t w = walks * part / parts; w < walks * (part + 1) / parts; ++w) {
+    Character& source = characters_[walk_sources_[w]];
+    source.sample(time);
+    encode_rotations(source, keyframe_);
   }
+}
+
+void WalkStream::finish_frame(std::uint32_t id, std::string& out) {
   for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
-  const bool keyframe = layout_.encoding == FrameEncoding::delta && keyframe_due(frame);
-  for (std::size_t c = 0; c < characters_.size(); ++c) {
-    if (sample_source_[c] == c) encode_rotations(characters_[c], keyframe);
-  }
   switch (layout_.encoding) {
-    case FrameEncoding::json: return write_json(id, frame, out);
-    case FrameEncoding::binary: return write_binary(id, frame, out);
-    case FrameEncoding::delta: return write_delta(id, frame, keyframe, out);
+    case FrameEncoding::json: return write_json(id, frame_, out);
+    case FrameEncoding::binary: return write_binary(id, frame_, out);
+    case FrameEncoding::delta: return write_delta(id, frame_, keyframe_, out);
   }
 }
 
 bool WalkStream::keyframe_due(std::uint64_t frame) const {
-  if (keyframe_next_ || !last_frame_ || frame != *last_frame_ + 1 || frames_since_keyframe_ + 1 >= layout_.keyframe_interval) {
-    return true;
-  }
-  return !std::all_of(characters_.begin(), characters_.end(), [](const Character& character) {
-    return coding::root_fits_delta(character.root_track, coding::root_steps(character.pose.root_translation));
-  });
+  return keyframe_next_ || !last_frame_ || frame != *last_frame_ + 1 || frames_since_keyframe_ + 1 >= layout_.keyframe_interval;
 }
 
 // A character's pose from its walk's or clip's sample: only the root moves, unless positions need it all.
@@ -226,7 +234,7 @@ void WalkStream::place(Character& character, const Character& source) {
 }
 
 // The rotations after the root's, as a frame carries them, into the walk's first character.
-void WalkStream::encode_rotations(Character& source, bool keyframe) {
+void WalkStream::encode_rotations(Character& source, bool keyframe) const {
   const auto& rotations = source.sampled.local_rotations;
   std::string& encoded = source.encoded_rotations;
   if (layout_.encoding == FrameEncoding::json) {
@@ -252,7 +260,7 @@ void WalkStream::encode_rotations(Character& source, bool keyframe) {
     end = coding::put_rotations_whole(encoded.data(), source.rotation_tracks, rest);
   } else {
     coding::BitWriter bits(encoded.data());
-    coding::put_rotations_delta(bits, source.rotation_tracks, rest, segment_scratch());
+    coding::put_rotations_delta(bits, source.rotation_tracks, rest, {source.rotation_residuals, source.rotations_whole});
     end = bits.finish();
   }
   encoded.resize(static_cast<std::size_t>(end - encoded.data()));
@@ -356,7 +364,9 @@ void WalkStream::write_delta(std::uint32_t id, std::uint64_t frame, bool keyfram
     } else {
       coding::BitWriter bits(at);
       coding::put_root_delta(bits, character.root_track, steps);
-      coding::put_rotations_delta(bits, {&character.root_rotation_track, 1}, root_rotation, segment_scratch());
+      std::array<std::uint32_t, 3> residuals{};
+      std::array<std::uint8_t, 1> whole{};
+      coding::put_rotations_delta(bits, {&character.root_rotation_track, 1}, root_rotation, {residuals, whole});
       at = bits.finish();
     }
     const std::string& rotations = characters_[sample_source_[c]].encoded_rotations;
@@ -367,8 +377,6 @@ void WalkStream::write_delta(std::uint32_t id, std::uint64_t frame, bool keyfram
   frames_since_keyframe_ = keyframe ? 0 : frames_since_keyframe_ + 1;
   keyframe_next_ = false;
 }
-
-coding::SegmentScratch WalkStream::segment_scratch() { return {segment_residuals_, segment_whole_}; }
 
 std::string stream_closed_event(std::uint32_t id, std::string_view reason, const StreamTotals& totals) {
   std::string event = R"({"event":"stream.closed","stream":)";

@@ -74,10 +74,12 @@ struct WalkStream::Character {
   // once for every character of the walk (placing a walk turns its root only).
   std::string encoded_rotations;
   // Delta frames: the tracks of the character's root translation and rotation, and of the first
-  // character of a walk, those of the other joints.
+  // character of a walk, those of the other joints and its workspace for their segment.
   coding::RootTrack root_track;
   coding::JointTrack root_rotation_track;
   std::vector<coding::JointTrack> rotation_tracks;
+  std::vector<std::uint32_t> rotation_residuals;
+  std::vector<std::uint8_t> rotations_whole;
   motion::Pose pose;     // placed
   motion::WorldPose world;
 };

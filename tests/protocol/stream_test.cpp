@@ -611,3 +611,34 @@ TEST_CASE("gait.stream refuses delta frames with positions, and keyframe interva
   CHECK(error_of(service, host, request).at("field") == "$.keyframe_interval");
   CHECK(host.streams.size() == 1);
 }
+
+// The Little at 10^5 times its size, a frame a second along a curving path: its root moves by more
+// than 2^31 steps of 2^-16 units off its prediction.
+TEST_CASE("a delta frame sends a root whole when it moves too far off its prediction, and it decodes", "[protocol][stream][delta]") {
+  Service service;
+  Host host;
+  std::ifstream file(std::string(STRIDER_MODELS_DIR) + "/little.xml");
+  const std::string xml((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  result_of(service, host, {{"op", "humanoid.load"}, {"name", "Giant"}, {"xml", xml}, {"frame", {{"scale", 1e5}}}});
+  json request = stream_request(json::array({{{"humanoid", "Giant"}, {"path", {{0, 0}, {0, 4e6}, {3e6, 6e6}}}}}));
+  request["fps"] = 1;
+  request["encoding"] = "delta";
+  result_of(service, host, request);
+  request["encoding"] = "binary";
+  result_of(service, host, request);
+  FrameDecoder delta_decoder;
+  FrameDecoder binary_decoder;
+  int roots_whole = 0;
+  for (std::uint64_t n = 0; n < 12; ++n) {
+    const std::string bytes = host.frame(7, n);
+    if (!is_keyframe(bytes) && (bytes[32] & 1) != 0) ++roots_whole;
+    const auto delta = delta_decoder.decode(bytes, true);
+    const auto binary = binary_decoder.decode(host.frame(8, n), true);
+    CHECK(delta.characters[0].rotations == binary.characters[0].rotations);
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      const double expected = binary.characters[0].root[axis];
+      CHECK(delta.characters[0].root[axis] == Approx(expected).margin(std::ldexp(1.0, -17) + std::ldexp(std::abs(expected), -24)));
+    }
+  }
+  CHECK(roots_whole > 0);
+}

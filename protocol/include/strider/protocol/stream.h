@@ -17,10 +17,6 @@
 
 namespace strider::protocol {
 
-namespace coding {
-struct SegmentScratch;
-}
-
 enum class FrameEncoding { json, binary, delta };
 
 // What a stream's frames carry. Delta frames carry no positions, and every keyframe_interval-th of
@@ -57,6 +53,15 @@ class WalkStream {
   // A delta frame is against the frame written before it, so it is a keyframe when that was not
   // frame - 1, or was lost.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
+
+  // write_frame in steps, so that a big stream's walks may be sampled on several threads at once:
+  // begin_frame, then sample_walks once for each of `parts` parts (on any threads, together), then
+  // finish_frame.
+  void begin_frame(std::uint64_t frame);
+  void sample_walks(std::size_t part, std::size_t parts);
+  void finish_frame(std::uint32_t id, std::string& out);
+  // The walks and clips a frame samples: once each, however many characters share them.
+  std::size_t walk_count() const { return walk_sources_.size(); }
   // The frame written last will not reach the client (a newer one replaces it where it waits).
   void lose_last_frame() { keyframe_next_ = true; }
 
@@ -76,25 +81,26 @@ class WalkStream {
  private:
   void place(Character& character, const Character& source);
   bool keyframe_due(std::uint64_t frame) const;
-  coding::SegmentScratch segment_scratch();
-  void encode_rotations(Character& source, bool keyframe);
+  void encode_rotations(Character& source, bool keyframe) const;
   void write_json(std::uint32_t id, std::uint64_t frame, std::string& out);
   void write_binary(std::uint32_t id, std::uint64_t frame, std::string& out);
   void write_delta(std::uint32_t id, std::uint64_t frame, bool keyframe, std::string& out);
 
   std::vector<Character> characters_;
   std::vector<std::size_t> sample_source_;  // per character, the first character of its walk
+  std::vector<std::size_t> walk_sources_;   // the first character of each walk
   std::size_t json_bound_ = 0;   // bytes a JSON frame may take at most
   std::size_t binary_size_ = 0;  // bytes of a binary frame; for delta frames, of a frame at most
   StreamTiming timing_;
   FrameLayout layout_;
+  // The frame being made, and whether it is a keyframe (delta frames).
+  std::uint64_t frame_ = 0;
+  bool keyframe_ = false;
   // Delta frames: the frame written last, frames since the last keyframe, and whether the next must
-  // be one; per joint of a segment, its residuals and whether it goes whole.
+  // be one.
   std::optional<std::uint64_t> last_frame_;
   std::uint32_t frames_since_keyframe_ = 0;
   bool keyframe_next_ = true;
-  std::vector<std::uint32_t> segment_residuals_;
-  std::vector<std::uint8_t> segment_whole_;
 };
 
 // What a stream had sent when it ended, and where a client resumes it.
