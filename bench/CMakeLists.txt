@@ -23,6 +23,6 @@ target_include_directories(bench_gait PRIVATE "${PROJECT_SOURCE_DIR}/tests/motio
 
 find_package(Boost 1.81 REQUIRED CONFIG)
 add_executable(bench_server server_bench.cpp)
-target_link_libraries(bench_server PRIVATE Boost::headers strider::motion strider::warnings)
+target_link_libraries(bench_server PRIVATE Boost::headers strider::motion strider::protocol strider::warnings)
 target_compile_definitions(bench_server PRIVATE STRIDERD="$<TARGET_FILE:striderd>")
 add_dependencies(bench_server striderd)

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -20,6 +21,7 @@
 #include "strider/motion/default_humanoid.h"
 #include "strider/motion/gait_parameters.h"
 #include "strider/motion/walk.h"
+#include "strider/protocol/service.h"
 #include "timing.h"
 
 #include <boost/asio.hpp>
@@ -50,7 +52,8 @@ struct Daemon {
     if (pid == 0) {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
-      execl(STRIDERD, STRIDERD, "--port", "0", "--log-level", "error", "--max-characters-per-stream", "40000",
+      const char* striderd = std::getenv("STRIDERD") != nullptr ? std::getenv("STRIDERD") : STRIDERD;
+      execl(striderd, striderd, "--port", "0", "--log-level", "error", "--max-characters-per-stream", "40000",
             "--max-message-bytes", "16777216", static_cast<char*>(nullptr));
       _exit(127);
     }
@@ -323,6 +326,22 @@ double bytes_per_character_frame(unsigned short port, const char* encoding) {
   return frames > 0 ? static_cast<double>(bytes) / (static_cast<double>(frames) * delta_characters) : 0.0;
 }
 
+// The in-process cost of the requests the TCP figures send, request text to reply text on one
+// thread: the protocol's Service alone, no transport.
+double inprocess_ik_answer_ns() {
+  strider::protocol::Service service;
+  const std::size_t reply_bytes = service.answer(request, nullptr).reply.size();
+  std::size_t checksum = 0;
+  auto answer = [&](std::size_t) { checksum += service.answer(request, nullptr).reply.size(); };
+  const std::size_t calls = strider::bench::calls_per_run(answer);
+  std::vector<double> ns;
+  for (int run = 0; run < strider::bench::run_count; ++run) ns.push_back(strider::bench::time_run(answer, calls));
+  std::printf("in-process ik.solve, request text to reply text: %.0f ns (median of %d runs of %zu; %zu request bytes, "
+              "%zu reply bytes; checksum %zu)\n", strider::bench::median(ns), strider::bench::run_count, calls,
+              std::string_view(request).size(), reply_bytes, checksum);
+  return strider::bench::median(ns);
+}
+
 // Character-frames per second of in-process generation: one walk sampled on one thread, as a
 // stream's characters are.
 double inprocess_frames_per_second() {
@@ -358,12 +377,16 @@ int main() {
   std::printf("figure tcp_ik_p50_us %.1f us\n", p50);
   std::printf("figure tcp_ik_p99_us %.1f us\n", p99);
   std::printf("figure ws_ik_req_per_s %.0f requests/s\n", median(ws_rates));
+  const double answer_ns = inprocess_ik_answer_ns();
+  std::printf("figure ik_answer_ns %.0f ns\n", answer_ns);
+  std::printf("figure tcp_ik_vs_inprocess %.2f x\n", median(tcp_rates) * answer_ns / 1e9);
 
   std::printf("one grouped stream at 60 fps over TCP, %d frames a trial (sustained: every frame in order, p99 lateness <= %.0f ms "
               "after the first %d)\n", trial_frames, late_limit_ms, warm_up_frames);
   const StreamTrial json = most_sustained(daemon.tcp_port, false, Walks::shared, {1000, 2000, 4000, 6000, 8000, 10000});
   const StreamTrial binary = most_sustained(daemon.tcp_port, true, Walks::shared, {2500, 5000, 7500, 10000, 15000, 20000, 25000, 30000, 40000});
-  const StreamTrial distinct = most_sustained(daemon.tcp_port, true, Walks::distinct, {1500, 3000, 4500, 6000});
+  const StreamTrial distinct =
+      most_sustained(daemon.tcp_port, true, Walks::distinct, {500, 1000, 1500, 2000, 3000, 4500, 6000, 8000, 10000});
   const double inprocess = inprocess_frames_per_second();
   const double served = distinct.characters * stream_fps;
   std::printf("in-process generation: %.0f character-frames/s on one thread; a binary stream of characters each of its "

@@ -187,32 +187,17 @@ WalkStream& WalkStream::operator=(WalkStream&&) noexcept = default;
 std::size_t WalkStream::character_count() const { return characters_.size(); }
 
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
-  begin_frame(frame);
-  sample_walks(0, 1);
-  finish_frame(id, out);
-}
-
-void WalkStream::begin_frame(std::uint64_t frame) {
-  frame_ = frame;
-  keyframe_ = layout_.encoding == FrameEncoding::delta && keyframe_due(frame);
-}
-
-void WalkStream::sample_walks(std::size_t part, std::size_t parts) {
-  const double time = time_of(frame_);
-  const std::size_t walks = walk_sources_.size();
-  for (std::size_t w = walks * part / parts; w < walks * (part + 1) / parts; ++w) {
-    Character& source = characters_[walk_sources_[w]];
-    source.sample(time);
-    encode_rotations(source, keyframe_);
+  const bool keyframe = layout_.encoding == FrameEncoding::delta && keyframe_due(frame);
+  const double time = time_of(frame);
+  for (const std::size_t source : walk_sources_) {
+    characters_[source].sample(time);
+    encode_rotations(characters_[source], keyframe);
   }
-}
-
-void WalkStream::finish_frame(std::uint32_t id, std::string& out) {
   for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
   switch (layout_.encoding) {
-    case FrameEncoding::json: return write_json(id, frame_, out);
-    case FrameEncoding::binary: return write_binary(id, frame_, out);
-    case FrameEncoding::delta: return write_delta(id, frame_, keyframe_, out);
+    case FrameEncoding::json: return write_json(id, frame, out);
+    case FrameEncoding::binary: return write_binary(id, frame, out);
+    case FrameEncoding::delta: return write_delta(id, frame, keyframe, out);
   }
 }
 

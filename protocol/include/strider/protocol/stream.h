@@ -53,15 +53,6 @@ class WalkStream {
   // A delta frame is against the frame written before it, so it is a keyframe when that was not
   // frame - 1, or was lost.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
-
-  // write_frame in steps, so that a big stream's walks may be sampled on several threads at once:
-  // begin_frame, then sample_walks once for each of `parts` parts (on any threads, together), then
-  // finish_frame.
-  void begin_frame(std::uint64_t frame);
-  void sample_walks(std::size_t part, std::size_t parts);
-  void finish_frame(std::uint32_t id, std::string& out);
-  // The walks and clips a frame samples: once each, however many characters share them.
-  std::size_t walk_count() const { return walk_sources_.size(); }
   // The frame written last will not reach the client (a newer one replaces it where it waits).
   void lose_last_frame() { keyframe_next_ = true; }
 
@@ -93,9 +84,6 @@ class WalkStream {
   std::size_t binary_size_ = 0;  // bytes of a binary frame; for delta frames, of a frame at most
   StreamTiming timing_;
   FrameLayout layout_;
-  // The frame being made, and whether it is a keyframe (delta frames).
-  std::uint64_t frame_ = 0;
-  bool keyframe_ = false;
   // Delta frames: the frame written last, frames since the last keyframe, and whether the next must
   // be one.
   std::optional<std::uint64_t> last_frame_;
