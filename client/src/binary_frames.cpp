@@ -196,10 +196,10 @@ DeltaStream::DeltaStream(const std::string& bytes, const BinaryHeader& header, F
 }
 
 void DeltaStream::read_delta(const std::string& bytes, const BinaryHeader& header, Frame& frame) {
-  if (frame.seq != seq_ + 1 || header.characters != characters_.size()) {
-    throw ConnectionError("a delta frame that does not follow the frame before it");
-  }
   std::size_t at = header_bytes;
+  if (read_at<std::uint64_t>(bytes, at) != seq_ || header.characters != characters_.size()) {
+    throw ConnectionError("a delta frame against another frame than the last one decoded");
+  }
   frame.characters.resize(characters_.size());
   // Segments: the root translation and rotation, then the other rotations; each ends on a byte.
   const auto read_rotations = [&](BitReader& bits, std::span<Joint> joints) {

@@ -31,7 +31,7 @@ class DeltaStream {
  public:
   // A keyframe's characters, and the stream from it on.
   DeltaStream(const std::string& bytes, const BinaryHeader& header, Frame& frame);
-  // A delta frame's characters, against the frame decoded last: which must be the one before it.
+  // A delta frame's characters, against the frame decoded last: which must be the frame it names.
   void read_delta(const std::string& bytes, const BinaryHeader& header, Frame& frame);
 
  private:

@@ -129,13 +129,13 @@ void FrameDecoder::forget(std::uint32_t stream) { delta_streams_.erase(stream); 
 
 Frame FrameDecoder::decode_binary(const std::string& bytes, FrameDecoding decoding) {
   Frame frame;
-  const BinaryHeader header = read_binary_header(bytes, frame);
-  if (decoding == FrameDecoding::header) return frame;
-  if (header.version == 1) {
-    read_binary_characters(bytes, header, frame);
-    return frame;
-  }
   try {
+    const BinaryHeader header = read_binary_header(bytes, frame);
+    if (decoding == FrameDecoding::header) return frame;
+    if (header.version == 1) {
+      read_binary_characters(bytes, header, frame);
+      return frame;
+    }
     auto& stream = delta_streams_[frame.stream];
     if ((header.flags & 4u) != 0) {
       stream = std::make_unique<DeltaStream>(bytes, header, frame);

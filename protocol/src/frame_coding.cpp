@@ -13,6 +13,7 @@ constexpr double component_steps = component_mask;
 constexpr int max_rotation_order = 15;  // 4 bits
 constexpr int max_root_order = 31;      // 5 bits
 constexpr std::int64_t max_root_residual = (std::int64_t{1} << 31) - 1;
+constexpr double max_root_steps = 4611686018427387904.0;  // 2^62
 
 std::uint64_t zigzag(std::int64_t residual) {
   return residual >= 0 ? 2 * static_cast<std::uint64_t>(residual) : 2 * static_cast<std::uint64_t>(-(residual + 1)) + 1;
@@ -117,7 +118,7 @@ std::uint64_t rotation_word(const glm::dquat& q) {
 std::array<std::int64_t, 3> root_steps(const glm::dvec3& translation) {
   std::array<std::int64_t, 3> steps{};
   for (int i = 0; i < 3; ++i) {
-    const double scaled = translation[i] * root_steps_per_unit;
+    const double scaled = std::clamp(translation[i] * root_steps_per_unit, -max_root_steps, max_root_steps);
     steps[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(scaled < 0.0 ? scaled - 0.5 : scaled + 0.5);
   }
   return steps;
@@ -146,9 +147,13 @@ char* BitWriter::finish() {
 }
 
 void put_root_delta(BitWriter& out, RootTrack& track, const std::array<std::int64_t, 3>& steps) {
-  // Both are within +-2^47 (coordinates within +-1e9 model units), so the residuals are exact.
+  // Residuals in modular arithmetic, as the decoder adds them: a root far out is sent whole.
+  std::array<std::int64_t, 3> residuals{};
   bool whole = track.known == 0;
-  for (std::size_t i = 0; i < 3 && !whole; ++i) whole = std::abs(steps[i] - track.predicted(i)) > max_root_residual;
+  for (std::size_t i = 0; i < 3; ++i) {
+    residuals[i] = static_cast<std::int64_t>(static_cast<std::uint64_t>(steps[i]) - static_cast<std::uint64_t>(track.predicted(i)));
+    whole = whole || residuals[i] > max_root_residual || residuals[i] < -max_root_residual;
+  }
   out.put(whole ? 1u : 0u, 1);
   if (whole) {
     for (const std::int64_t step : steps) {
@@ -160,7 +165,7 @@ void put_root_delta(BitWriter& out, RootTrack& track, const std::array<std::int6
     return;
   }
   std::array<std::uint64_t, 3> values{};
-  for (std::size_t i = 0; i < 3; ++i) values[i] = zigzag(steps[i] - track.predicted(i));
+  for (std::size_t i = 0; i < 3; ++i) values[i] = zigzag(residuals[i]);
   const int order = root_order(values);
   out.put(static_cast<std::uint64_t>(order), 5);
   for (const std::uint64_t value : values) out.put_code(value, order);

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
@@ -30,7 +31,8 @@ std::uint64_t rotation_word(const glm::dquat& q);
 // The word's 6 bytes, little-endian; where the next byte goes.
 char* put_rotation_word(char* at, std::uint64_t word);
 
-// The root translation in steps of 1 / root_steps_per_unit.
+// The root translation in steps of 1 / root_steps_per_unit, each within +-2^62 steps (+-7e13 model
+// units; a walk goes as far as its speed and the stream's frame numbers take it).
 std::array<std::int64_t, 3> root_steps(const glm::dvec3& translation);
 
 // Writes bits least significant first into bytes it is given room for.
@@ -54,7 +56,12 @@ struct Track {
   std::array<Integer, N> before{};
   std::uint8_t known = 0;  // of last and before: 0, 1 or 2
 
-  Integer predicted(std::size_t i) const { return known == 2 ? 2 * last[i] - before[i] : last[i]; }
+  // In modular arithmetic, as the decoder's: a root far out may take 2 last past the integer's range.
+  Integer predicted(std::size_t i) const {
+    using Unsigned = std::make_unsigned_t<Integer>;
+    const auto twice = static_cast<Unsigned>(Unsigned{2} * static_cast<Unsigned>(last[i]));
+    return known == 2 ? static_cast<Integer>(static_cast<Unsigned>(twice - static_cast<Unsigned>(before[i]))) : last[i];
+  }
   void push(const std::array<Integer, N>& value) {
     before = last;
     last = value;

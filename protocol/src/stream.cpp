@@ -168,7 +168,7 @@ void WalkStream::characters_changed() {
     json_bound_ += 64 + json_number_bound * (3 + 4 * joints + (positions ? 3 * joints : 0));
     if (positions) json_bound_ += 128 + json_number_bound * 12;
     if (layout_.encoding == FrameEncoding::delta) {
-      binary_size_ += delta_character_bound + delta_joint_bound * joints;
+      binary_size_ += delta_character_bound + delta_joint_bound * joints;  // and the base, in the header's bound
       const std::size_t rest = sample_source_[c] == c ? joints - 1 : 0;
       character.rotation_tracks.resize(rest);
       character.rotation_residuals.resize(3 * rest);
@@ -187,7 +187,7 @@ WalkStream& WalkStream::operator=(WalkStream&&) noexcept = default;
 std::size_t WalkStream::character_count() const { return characters_.size(); }
 
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
-  const bool keyframe = layout_.encoding == FrameEncoding::delta && keyframe_due(frame);
+  const bool keyframe = layout_.encoding == FrameEncoding::delta && keyframe_due();
   const double time = time_of(frame);
   for (const std::size_t source : walk_sources_) {
     characters_[source].sample(time);
@@ -201,8 +201,8 @@ void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string&
   }
 }
 
-bool WalkStream::keyframe_due(std::uint64_t frame) const {
-  return keyframe_next_ || !last_frame_ || frame != *last_frame_ + 1 || frames_since_keyframe_ + 1 >= layout_.keyframe_interval;
+bool WalkStream::keyframe_due() const {
+  return keyframe_next_ || frames_since_keyframe_ + 1 >= layout_.keyframe_interval;
 }
 
 // A character's pose from its walk's or clip's sample: only the root moves, unless positions need it all.
@@ -337,6 +337,7 @@ void WalkStream::write_delta(std::uint32_t id, std::uint64_t frame, bool keyfram
   out.resize(binary_size_);
   char* at = put_header(out.data(), delta_version, keyframe ? flag_keyframe : 0, id, frame,
                         static_cast<std::uint32_t>(characters_.size()), time_of(frame));
+  if (!keyframe) at = put(at, last_frame_);
   for (std::size_t c = 0; c < characters_.size(); ++c) {
     Character& character = characters_[c];
     const std::array<std::int64_t, 3> steps = coding::root_steps(character.pose.root_translation);

@@ -378,8 +378,12 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   }
 
   void push_frame(StreamState& stream) {
+    if (stream.queued && stream.stream->encoding() == protocol::FrameEncoding::delta) {
+      ++stream.dropped;  // a delta frame is against the one before it, which must go out: this one is not made
+      state_->metrics.frames_dropped(1);
+      return;
+    }
     const auto stale = static_cast<std::int64_t>(stream.queued ? stream.pending.size() : 0);
-    if (stream.queued) stream.stream->lose_last_frame();
     stream.stream->write_frame(stream.id, stream.next_frame, stream.pending);
     queued(static_cast<std::int64_t>(stream.pending.size()) - stale);
     if (stream.queued) {

@@ -197,9 +197,9 @@ TEST_CASE("header-only decoding gives each frame's stream, number and time and n
   }
 }
 
-// The reader stops for longer than the socket's buffers take to fill: the server replaces frames
-// waiting behind it by newer ones, and each frame after such a loss must be a keyframe.
-TEST_CASE("a delta stream read slowly, its stale frames dropped, decodes to the binary frames' poses", "[client]") {
+// The reader stops for longer than the socket's buffers take to fill: the server does not make the
+// frames due while one waits behind it, and the frame after is against the one that waited.
+TEST_CASE("a delta stream read slowly, frames dropped behind it, decodes to the binary frames' poses", "[client]") {
   Daemon daemon({"--slow-reader-seconds", "20"});
   const Json crowd = {{"fps", 60}, {"frames", 300}, {"encoding", "delta"}, {"keyframe_interval", 3600}, {"characters", walkers(2000)}};
   const Json reference = {{"fps", 60}, {"frames", 300}, {"encoding", "binary"}, {"characters", walkers(1)}};
@@ -225,8 +225,8 @@ TEST_CASE("a delta stream read slowly, its stale frames dropped, decodes to the 
     }
   }
   CHECK(gaps > 0);
-  CHECK(received.back().seq == 299);
-  CHECK(slow.reconnects() == 0);
+  CHECK(received.back().seq <= 299);
+  CHECK(slow.reconnects() == 0);  // no frame it could not decode
 }
 
 TEST_CASE("a frame that claims more than its bytes hold, or a stream beyond 32 bits, is refused", "[client]") {

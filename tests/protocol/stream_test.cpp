@@ -538,12 +538,14 @@ TEST_CASE("delta frames decode to the binary frames' rotations exactly and their
   }
 }
 
-TEST_CASE("a delta frame is a keyframe after a frame skipped or lost, so that a client can always decode", "[protocol][stream][delta]") {
+TEST_CASE("a delta frame is against the frame written before it, whatever its number; a decoder without that frame refuses it", "[protocol][stream][delta]") {
   Service service;
   Host host;
   result_of(service, host, delta_crowd_request("delta"));
   WalkStream& stream = *host.streams.at(7);
+  result_of(service, host, delta_crowd_request("binary"));
   FrameDecoder decoder;
+  FrameDecoder binary_decoder;
   std::string frame;
   const auto send = [&](std::uint64_t n) {
     stream.write_frame(7, n, frame);
@@ -552,17 +554,22 @@ TEST_CASE("a delta frame is a keyframe after a frame skipped or lost, so that a 
   CHECK(send(0));
   CHECK_FALSE(send(1));
   CHECK_THROWS_AS(decoder.decode(frame, true), strider::client::ConnectionError);  // without frame 0
-  CHECK(send(5));  // frames 2 to 4 skipped
+  for (std::uint64_t n = 2; n < 25; ++n) CHECK_FALSE(send(n));
+  CHECK(send(25));  // the 25th frame written after the keyframe
   decoder.decode(frame, true);
-  CHECK_FALSE(send(6));
-  stream.lose_last_frame();  // frame 6 replaced, where it waited, by frame 7
-  CHECK(send(7));
-  CHECK(decoder.decode(frame, true).seq == 7);
-  CHECK_FALSE(send(8));
-  CHECK(decoder.decode(frame, true).seq == 8);
-  CHECK_FALSE(send(9));
-  CHECK_FALSE(send(10));
-  CHECK_THROWS_AS(decoder.decode(frame, true), strider::client::ConnectionError);  // without frame 9
+  for (const std::uint64_t n : {26u, 31u, 32u, 40u}) {  // frames skipped between
+    CHECK_FALSE(send(n));
+    CHECK(read_at<std::uint64_t>(frame, 32) == (n == 26 ? 25 : n == 31 ? 26 : n == 32 ? 31 : 32));
+    const auto decoded = decoder.decode(frame, true);
+    const auto expected = binary_decoder.decode(host.frame(8, n), true);
+    CHECK(decoded.seq == n);
+    for (std::size_t c = 0; c < decoded.characters.size(); ++c) {
+      CHECK(decoded.characters[c].rotations == expected.characters[c].rotations);
+    }
+  }
+  CHECK_FALSE(send(41));
+  CHECK_FALSE(send(42));
+  CHECK_THROWS_AS(decoder.decode(frame, true), strider::client::ConnectionError);  // without frame 41
 }
 
 TEST_CASE("delta frames of a crowd on its own walks take under 64 bytes a character, keyframes included", "[protocol][stream][delta]") {

@@ -50,11 +50,9 @@ class WalkStream {
 
   // Writes frame `frame` of the stream numbered `id` into `out`, replacing what it held: a JSON
   // object without a newline, or a binary frame. Allocates nothing once `out` has held a frame.
-  // A delta frame is against the frame written before it, so it is a keyframe when that was not
-  // frame - 1, or was lost.
+  // A delta frame is against the frame written before it, whatever its number: the transport must
+  // send every delta frame written.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
-  // The frame written last will not reach the client (a newer one replaces it where it waits).
-  void lose_last_frame() { keyframe_next_ = true; }
 
   // An estimate of the heap bytes the stream holds: its walks, each once however many characters
   // share it, with the walks of every gait of its changes; each character's walk spec, poses,
@@ -71,7 +69,7 @@ class WalkStream {
 
  private:
   void place(Character& character, const Character& source);
-  bool keyframe_due(std::uint64_t frame) const;
+  bool keyframe_due() const;
   void encode_rotations(Character& source, bool keyframe) const;
   void write_json(std::uint32_t id, std::uint64_t frame, std::string& out);
   void write_binary(std::uint32_t id, std::uint64_t frame, std::string& out);
@@ -84,9 +82,9 @@ class WalkStream {
   std::size_t binary_size_ = 0;  // bytes of a binary frame; for delta frames, of a frame at most
   StreamTiming timing_;
   FrameLayout layout_;
-  // Delta frames: the frame written last, frames since the last keyframe, and whether the next must
-  // be one.
-  std::optional<std::uint64_t> last_frame_;
+  // Delta frames: the frame written last (a delta frame's base), frames since the last keyframe, and
+  // whether the next must be one.
+  std::uint64_t last_frame_ = 0;
   std::uint32_t frames_since_keyframe_ = 0;
   bool keyframe_next_ = true;
 };
