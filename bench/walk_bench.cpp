@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "strider/motion/default_humanoid.h"
@@ -50,18 +51,22 @@ double run(Walker& walker, std::size_t frames) {
   return static_cast<double>(frames) / std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// A walk on a curving ground path, as a character of a stream with a route of its own is built.
+// A walk on a curving ground path, as a character of a stream with a route of its own is built: the
+// walk built before stays until this one replaces it, as a stream's characters (and a character's
+// walk before a stream.update) do, so that what walks of one humanoid share is shared.
 struct WalkBuilder {
   motion::SharedSkeleton skeleton = motion::little_humanoid();
   motion::ResolvedGait gait = motion::resolve_gait({}, skeleton->body_height()).value();
+  std::optional<motion::Walk> walking;
   double checksum = 0.0;
 
   void operator()(std::size_t i) {
     const double x = 0.01 * static_cast<double>(i % 100);
     const std::array<motion::CurvePoint<2>, 3> route = {motion::CurvePoint<2>(x, 0.0), motion::CurvePoint<2>(x, 10.0),
                                                         motion::CurvePoint<2>(5.0, 15.0)};
-    const auto walk = motion::Walk::build(skeleton, gait, motion::Curve<2>::cardinal(route).value()).value();
+    auto walk = motion::Walk::build(skeleton, gait, motion::Curve<2>::cardinal(route).value()).value();
     checksum += walk.changes_from();
+    walking = std::move(walk);
   }
 };
 
@@ -69,6 +74,7 @@ struct WalkBuilder {
 // a gait built before take from the cache (walk.h).
 struct NewGaitWalkBuilder {
   motion::SharedSkeleton skeleton = motion::little_humanoid();
+  std::optional<motion::Walk> walking;
   std::size_t built = 0;
   double checksum = 0.0;
 
@@ -79,8 +85,9 @@ struct NewGaitWalkBuilder {
     const double x = 0.01 * static_cast<double>(i % 100);
     const std::array<motion::CurvePoint<2>, 3> route = {motion::CurvePoint<2>(x, 0.0), motion::CurvePoint<2>(x, 10.0),
                                                         motion::CurvePoint<2>(5.0, 15.0)};
-    const auto walk = motion::Walk::build(skeleton, gait, motion::Curve<2>::cardinal(route).value()).value();
+    auto walk = motion::Walk::build(skeleton, gait, motion::Curve<2>::cardinal(route).value()).value();
     checksum += walk.changes_from();
+    walking = std::move(walk);
   }
 };
 

@@ -65,6 +65,22 @@ void refine(const Piece<N>& piece, double x0, double x1, double whole, int depth
   refine(piece, middle, x1, right, depth + 1, tolerance, intervals);
 }
 
+// The piece split into table intervals: refine from [0, 1], begun at its least depth (the same
+// intervals, without integrating the levels above it).
+template <int N>
+void split_piece(const Piece<N>& piece, double tolerance, std::vector<TableInterval>& intervals) {
+  if (piece.is_linear()) {
+    intervals.push_back({0.0, speed_integral(piece, 0.0, 1.0)});
+    return;
+  }
+  constexpr int first_intervals = 1 << min_table_depth;
+  for (int i = 0; i < first_intervals; ++i) {
+    const double x0 = static_cast<double>(i) / first_intervals;
+    const double x1 = static_cast<double>(i + 1) / first_intervals;
+    refine(piece, x0, x1, speed_integral(piece, x0, x1), min_table_depth, tolerance, intervals);
+  }
+}
+
 template <int N>
 double estimated_length(std::span<const Piece<N>> pieces) {
   double length = 0.0;
@@ -133,6 +149,7 @@ Curve<N>::Curve(std::vector<detail::CubicPiece<N>> pieces, double length_estimat
   tabulate(table_tolerance * length_estimate);
   newton_tolerance_ = newton_tolerance * length();
   // After a Newton step h the error is at most max|d speed/dx| h^2 / 2 <= (3 |a| + |b|) h^2.
+  final_newton_steps_.reserve(pieces_.size());
   for (const Piece<N>& piece : pieces_) {
     const double bend = 3.0 * glm::length(piece.a) + glm::length(piece.b);
     final_newton_steps_.push_back(bend > 0.0 ? std::sqrt(newton_tolerance_ / bend) : 1.0);
@@ -141,12 +158,16 @@ Curve<N>::Curve(std::vector<detail::CubicPiece<N>> pieces, double length_estimat
 
 template <int N>
 void Curve<N>::tabulate(double tolerance) {
+  constexpr std::size_t least_intervals = std::size_t{1} << min_table_depth;  // a piece's, unless linear
   std::vector<TableInterval> intervals;
+  intervals.reserve(least_intervals);
+  arc_table_.reserve(pieces_.size() * least_intervals + 1);
+  knot_lengths_.reserve(pieces_.size() + 1);
   double s = 0.0;
   for (std::size_t k = 0; k < pieces_.size(); ++k) {
     knot_lengths_.push_back(s);
     intervals.clear();
-    refine(pieces_[k], 0.0, 1.0, speed_integral(pieces_[k], 0.0, 1.0), 0, tolerance, intervals);
+    split_piece(pieces_[k], tolerance, intervals);
     for (std::size_t i = 0; i < intervals.size(); ++i) {
       const double x = intervals[i].x;
       const double x_end = i + 1 < intervals.size() ? intervals[i + 1].x : 1.0;

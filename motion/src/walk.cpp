@@ -77,6 +77,7 @@ constexpr double within_reach_softness = degrees(0.2);  // of the swing knee's s
 // minimum over pelvis_softness of the body height.
 constexpr double max_pelvis_travel = 0.05;
 constexpr double pelvis_softness = 0.003;
+constexpr int loading_samples = 25;  // times over a loading response at which the pelvis's lowest is sought
 
 glm::dquat about_x(double angle) { return glm::angleAxis(angle, glm::dvec3(1.0, 0.0, 0.0)); }
 glm::dquat about_y(double angle) { return glm::angleAxis(angle, glm::dvec3(0.0, 1.0, 0.0)); }
@@ -108,25 +109,97 @@ FootContact contact_of(double pitch) {
 }
 
 // A smooth curve of one value through keys with given rates.
-Result<TimedCurve<1>, std::string> keyed(std::span<const double> times, std::span<const double> values,
-                                        std::span<const double> rates) {
-  std::vector<CurvePoint<1>> points;
-  std::vector<CurvePoint<1>> derivatives;
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    points.emplace_back(values[i]);
-    derivatives.emplace_back(rates[i]);
+template <std::size_t Keys>
+Result<TimedCurve<1>, std::string> keyed(const std::array<double, Keys>& times, const std::array<double, Keys>& values,
+                                        const std::array<double, Keys>& rates) {
+  std::array<CurvePoint<1>, Keys> points;
+  std::array<CurvePoint<1>, Keys> derivatives;
+  for (std::size_t i = 0; i < Keys; ++i) {
+    points[i] = CurvePoint<1>(values[i]);
+    derivatives[i] = CurvePoint<1>(rates[i]);
   }
   return TimedCurve<1>::hermite(times, points, derivatives);
 }
 
-// The rate of f at x from the left and from the right, second order.
+// The rate of f at x from the left and from the right, second order; `at_x` is f(x) where known.
+template <class F, class Value>
+auto rate_before(F f, double x, double h, const Value& at_x) {
+  return (3.0 * at_x - 4.0 * f(x - h) + f(x - 2.0 * h)) / (2.0 * h);
+}
 template <class F>
 auto rate_before(F f, double x, double h) {
-  return (3.0 * f(x) - 4.0 * f(x - h) + f(x - 2.0 * h)) / (2.0 * h);
+  return rate_before(f, x, h, f(x));
+}
+template <class F, class Value>
+auto rate_after(F f, double x, double h, const Value& at_x) {
+  return (-3.0 * at_x + 4.0 * f(x + h) - f(x + 2.0 * h)) / (2.0 * h);
 }
 template <class F>
 auto rate_after(F f, double x, double h) {
-  return (-3.0 * f(x) + 4.0 * f(x + h) - f(x + 2.0 * h)) / (2.0 * h);
+  return rate_after(f, x, h, f(x));
+}
+
+// Where the increasing f reaches 0 in [low, high]: the last x found with f(x) < 0, within
+// `tolerance` of the root (low itself where f(low) >= 0, high where f(high) < 0). Regula falsi
+// with the Illinois rule: the value at an end kept twice is halved, so that both ends close in.
+template <class F>
+double increasing_root(F f, double low, double high, double tolerance) {
+  double f_low = f(low);
+  double f_high = f(high);
+  if (f_low >= 0.0) return low;
+  if (f_high < 0.0) return high;
+  int last_moved = 0;  // -1 low, +1 high
+  for (int i = 0; i < 100 && high - low > tolerance; ++i) {
+    double x = low - f_low * (high - low) / (f_high - f_low);
+    if (!(x > low && x < high)) x = 0.5 * (low + high);
+    const double f_x = f(x);
+    if (f_x < 0.0) {
+      low = x;
+      f_low = f_x;
+      if (last_moved == -1) f_high *= 0.5;
+      last_moved = -1;
+    } else {
+      high = x;
+      f_high = f_x;
+      if (last_moved == 1) f_low *= 0.5;
+      last_moved = 1;
+    }
+  }
+  return low;
+}
+
+// The lowest of f(0) .. f(count - 1), and where it is.
+struct Lowest {
+  int at = 0;
+  double value = 0.0;
+};
+template <class F>
+Lowest lowest_of(F f, int count) {
+  Lowest lowest{0, f(0)};
+  for (int i = 1; i < count; ++i) {
+    const double value = f(i);
+    if (value < lowest.value) lowest = {i, value};
+  }
+  return lowest;
+}
+
+// From f(start) towards lower values of f(0) .. f(count - 1), one step at a time, to the first that
+// neither neighbour is below.
+template <class F>
+Lowest descend(F f, int start, int count) {
+  Lowest here{std::clamp(start, 0, count - 1), 0.0};
+  here.value = f(here.at);
+  for (const int direction : {-1, 1}) {
+    bool moved = false;
+    for (int next = here.at + direction; next >= 0 && next < count; next += direction) {
+      const double value = f(next);
+      if (!(value < here.value)) break;
+      here = {next, value};
+      moved = true;
+    }
+    if (moved) break;
+  }
+  return here;
 }
 
 template <class Held>
@@ -261,6 +334,37 @@ class Walk::SwingFits {
   std::array<Slot, slot_count> slots_{};
 };
 
+// The rigs of the skeletons walking, so that a skeleton's walks read it once and share what they
+// read: direct-mapped on the skeleton, 64 slots, each holding its rig weakly (a rig goes with the
+// last walk that holds it; the rig holds its skeleton, so a live rig's skeleton is never another's).
+class Walk::Rigs {
+ public:
+  static Rigs& shared() {
+    static Rigs rigs;
+    return rigs;
+  }
+
+  std::shared_ptr<const Rig> find(const SharedSkeleton& skeleton) {
+    const std::lock_guard lock(mutex_);
+    std::shared_ptr<const Rig> rig = slots_[slot_of(skeleton.get())].lock();
+    return rig && rig->skeleton == skeleton ? rig : nullptr;
+  }
+
+  void store(const std::shared_ptr<const Rig>& rig) {
+    const std::lock_guard lock(mutex_);
+    slots_[slot_of(rig->skeleton.get())] = rig;
+  }
+
+ private:
+  static constexpr std::size_t slot_count = 64;
+  static std::size_t slot_of(const Skeleton* skeleton) {
+    return std::hash<const Skeleton*>{}(skeleton) / alignof(Skeleton) % slot_count;  // pointers' low bits are 0
+  }
+
+  std::mutex mutex_;
+  std::array<std::weak_ptr<const Rig>, slot_count> slots_{};
+};
+
 // One gait's walk, under way at time 0 with its left heel striking: with the fit of the gait's
 // straight walk, found once.
 Result<Walk, std::string> Walk::build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
@@ -297,60 +401,74 @@ Result<Walk, std::string> Walk::steady_walk(SharedSkeleton skeleton, const Resol
   return walk;
 }
 
-// The legs, feet, arms and spine, and their rest geometry.
 std::optional<std::string> Walk::read_skeleton() {
-  const Skeleton& s = *skeleton_;
+  auto rig = rig_of(skeleton_);
+  if (!rig) return std::move(rig).error();
+  rig_ = std::move(rig).value();
+  return std::nullopt;
+}
+
+// The legs, feet, arms and spine, and their rest geometry: found once for the walks of a skeleton.
+Result<std::shared_ptr<const Walk::Rig>, std::string> Walk::rig_of(const SharedSkeleton& skeleton) {
+  Rigs& rigs = Rigs::shared();
+  if (auto found = rigs.find(skeleton)) return found;
+  const Skeleton& s = *skeleton;
+  auto made = std::make_shared<Rig>();
+  Rig& rig = *made;
+  rig.skeleton = skeleton;
   const auto root = find_hanim_joint(s, "HumanoidRoot");
   if (!root || *root != 0) return std::string("the walk needs HumanoidRoot (humanoid_root) as the skeleton's root joint");
-  root_ = *root;
+  rig.root = *root;
   for (int side : {left, right}) {
-    auto leg = LimbChain::build(skeleton_, side == left ? Limb::left_leg : Limb::right_leg);
+    auto leg = LimbChain::build(skeleton, side == left ? Limb::left_leg : Limb::right_leg);
     if (!leg) return "the walk needs legs: " + leg.error();
-    legs_[side] = std::move(leg).value();
+    rig.legs[side] = std::move(leg).value();
     auto foot = foot_points(s, side == left ? FootSide::left : FootSide::right);
     if (!foot) return "the walk needs feet: " + foot.error();
-    feet_[side] = foot.value();
+    rig.feet[side] = foot.value();
   }
-  const auto hip_centre = [&](int side) { return s.rest_centres()[legs_[side]->root_joint()]; };
+  const auto hip_centre = [&](int side) { return s.rest_centres()[rig.legs[side]->root_joint()]; };
   const glm::dvec3 hip_middle = 0.5 * (hip_centre(left) + hip_centre(right));
-  hips_to_root_ = s.rest_centres()[root_] - hip_middle;
+  rig.hips_to_root = s.rest_centres()[rig.root] - hip_middle;
   double rest_flexion = std::numeric_limits<double>::infinity();
   for (int side : {left, right}) {
-    const LimbChain& leg = *legs_[side];
+    const LimbChain& leg = *rig.legs[side];
     const glm::dvec3& thigh = s.rest_offsets()[leg.middle_joint()];
     const glm::dvec3& shank = s.rest_offsets()[leg.end_joint()];
-    hip_offset_[side] = hip_centre(side) - hip_middle;
-    thigh_[side] = glm::length(thigh);
-    shank_[side] = glm::length(shank);
-    rest_flexion_[side] = angle_between(thigh, shank);
-    rest_lean_[side] = std::atan2(-shank.z, -shank.y);
-    rest_flexion = std::min(rest_flexion, rest_flexion_[side]);
+    rig.hip_offset[side] = hip_centre(side) - hip_middle;
+    rig.thigh[side] = glm::length(thigh);
+    rig.shank[side] = glm::length(shank);
+    rig.rest_flexion[side] = angle_between(thigh, shank);
+    rig.rest_lean[side] = std::atan2(-shank.z, -shank.y);
+    rest_flexion = std::min(rest_flexion, rig.rest_flexion[side]);
   }
-  least_flexion_ = std::max(0.0, least_knee_flexion - rest_flexion);
+  rig.least_flexion = std::max(0.0, least_knee_flexion - rest_flexion);
   for (int side : {left, right}) {
-    straightening_reach_[side] = knee_reach(side, least_flexion_ + 30.0 * within_reach_softness);
-    const glm::dvec3 ankle = s.rest_centres()[feet_[side].ankle];
+    rig.straightening_reach[side] =
+        leg_reach(rig.thigh[side], rig.shank[side], rig.rest_flexion[side] + rig.least_flexion + 30.0 * within_reach_softness);
+    const glm::dvec3 ankle = s.rest_centres()[rig.feet[side].ankle];
     int i = 0;
-    for (const glm::dvec3& point : {feet_[side].heel, feet_[side].ball}) {
-      sole_points_[side][i++] = {std::hypot(point.y, point.z), std::atan2(point.z, point.y), ankle.y + point.y};
+    for (const glm::dvec3& point : {rig.feet[side].heel, rig.feet[side].ball}) {
+      rig.sole_points[side][i++] = {std::hypot(point.y, point.z), std::atan2(point.z, point.y), ankle.y + point.y};
     }
   }
 
-  spine_[0] = s.find_joint("vl5").value_or(-1);
-  spine_[1] = s.find_joint("vt6").value_or(-1);
+  rig.spine[0] = s.find_joint("vl5").value_or(-1);
+  rig.spine[1] = s.find_joint("vt6").value_or(-1);
   for (int side : {left, right}) {
-    auto arm = LimbChain::build(skeleton_, side == left ? Limb::left_arm : Limb::right_arm);
+    auto arm = LimbChain::build(skeleton, side == left ? Limb::left_arm : Limb::right_arm);
     if (!arm) continue;
-    shoulder_[side] = arm.value().root_joint();
-    elbow_[side] = arm.value().middle_joint();
-    const glm::dvec3 upper_arm = glm::normalize(s.rest_offsets()[elbow_[side]]);
+    rig.shoulder[side] = arm.value().root_joint();
+    rig.elbow[side] = arm.value().middle_joint();
+    const glm::dvec3 upper_arm = glm::normalize(s.rest_offsets()[rig.elbow[side]]);
     const glm::dvec3 axis = glm::cross(upper_arm, -up);
-    arm_hang_[side] = glm::length(axis) > 1e-9 ? glm::angleAxis(angle_between(upper_arm, -up), glm::normalize(axis))
+    rig.arm_hang[side] = glm::length(axis) > 1e-9 ? glm::angleAxis(angle_between(upper_arm, -up), glm::normalize(axis))
                                                : glm::dquat(1.0, 0.0, 0.0, 0.0);
     // A relaxed bend about the humanoid's lateral axis, as that axis lies once the arm hangs.
-    elbow_bend_[side] = glm::angleAxis(-0.3, glm::conjugate(arm_hang_[side]) * lateral_axis);
+    rig.elbow_bend[side] = glm::angleAxis(-0.3, glm::conjugate(rig.arm_hang[side]) * lateral_axis);
   }
-  return std::nullopt;
+  rigs.store(made);
+  return std::shared_ptr<const Rig>(std::move(made));
 }
 
 // The steady strides. The pelvis rides on the leading leg, so its height needs only each stance
@@ -365,14 +483,14 @@ std::optional<std::string> Walk::plan_strides(double strike_flexion, const Swing
   const double stance = gait.stance_time;
   for (int side : {left, right}) foot_side_[side] = (side == left ? 0.5 : -0.5) * gait.step_width;
   // The flat foot's ankle is further on than its heel by the heel's length.
-  plant_lead_ = heel_strike_lead * gait.step_length - 0.5 * (feet_[left].heel.z + feet_[right].heel.z);
+  plant_lead_ = heel_strike_lead * gait.step_length - 0.5 * (rig_->feet[left].heel.z + rig_->feet[right].heel.z);
   foot_flat_ = foot_flat_in_stance * stance;
   strike_pitch_ = strike_pitch;
   strike_pitch_rate_ = strike_pitch_rate_fraction * strike_pitch / foot_flat_;
 
-  const double loading = std::max(gait.stance_knee_flexion, least_flexion_);
-  const double strike = std::max(std::min(strike_flexion, loading), least_flexion_);
-  const double terminal = std::max(std::min(terminal_knee, loading), least_flexion_);
+  const double loading = std::max(gait.stance_knee_flexion, rig_->least_flexion);
+  const double strike = std::max(std::min(strike_flexion, loading), rig_->least_flexion);
+  const double terminal = std::max(std::min(terminal_knee, loading), rig_->least_flexion);
   const double other_strike = terminal + (other_strike_knee - terminal_knee);
   const double loading_peak = std::min(loading_peak_in_stance * stance, 0.35 * step);
   const double terminal_at = std::min(terminal_stance_in_stance * stance, 0.8 * step);
@@ -398,14 +516,22 @@ std::optional<std::string> Walk::plan_strides(double strike_flexion, const Swing
     if (!flat) return "stance pitch: " + flat.error();
     for (Stride& stride : strides_) stride.pitch = flat.value();
   }
-  // The pelvis rises from its lowest, in loading response, by no more than max_pelvis_travel.
+  // The pelvis rises from its lowest, in loading response, by no more than max_pelvis_travel: the
+  // lowest of its heights at loading_samples times over each leg's loading response. Without a fit
+  // they are all measured; with one, the search descends from where the gait's straight walk has its
+  // lowest to the nearest sample lower than both its neighbours (on a height curve that falls and
+  // rises once, the same sample).
   pelvis_ceiling_ = std::numeric_limits<double>::infinity();
-  double lowest = pelvis_ceiling_;  // in loading response, where the pelvis is lowest
+  double lowest = pelvis_ceiling_;
   for (int side : {left, right}) {
-    for (int i = 0; i <= 24; ++i) {
-      const double since = loading_peak * i / 24.0;
-      lowest = std::min(lowest, leading_height(side, side * step + since, strides_[side].pitch->at(since).x));
-    }
+    const Plant plant = plant_of(side, side * step);
+    const auto height_at = [&](int sample) {
+      const double since = loading_peak * sample / (loading_samples - 1.0);
+      return leading_height(leading_leg(side, side * step + since, plant), strides_[side].pitch->at(since).x);
+    };
+    const auto [at, height] = fit ? descend(height_at, fit->lowest_at[side], loading_samples) : lowest_of(height_at, loading_samples);
+    swing_fit_.lowest_at[side] = at;
+    lowest = std::min(lowest, height);
   }
   pelvis_ceiling_ = lowest + max_pelvis_travel * skeleton_->body_height();
 
@@ -417,21 +543,24 @@ std::optional<std::string> Walk::plan_strides(double strike_flexion, const Swing
     // becomes the one the other leg takes over at.
     const int other = 1 - side;
     const double strike_time = side * step + step;  // the other foot's
-    const double taken_over = leading_height(other, strike_time, -strike_pitch_);
-    const auto held = [&](double time, double rise) { return leading_height(side, time, rise); };
-    double low = 0.0;
-    double high = 0.45 * pi;
-    if (held(strike_time, high) < taken_over) return std::string("the trailing leg cannot reach the other's heel strike");
-    for (int i = 0; i < 60; ++i) {
-      const double middle = 0.5 * (low + high);
-      (held(strike_time, middle) < taken_over ? low : high) = middle;
-    }
-    const double rise = std::max(0.5 * (low + high), least_heel_rise);
+    // Near the strike each leg's plant stays as it is at the strike.
+    const LeadingLeg taking = leading_leg(other, strike_time);
+    const double taken_over = leading_height(taking, -strike_pitch_);
+    const LeadingLeg holding = leading_leg(side, strike_time);
+    const double highest = 0.45 * pi;
+    if (leading_height(holding, highest) < taken_over) return std::string("the trailing leg cannot reach the other's heel strike");
+    const double taking_over = increasing_root([&](double rise) { return leading_height(holding, rise) - taken_over; },
+                                               0.0, highest, 1e-13);
+    const double rise = std::max(taking_over, least_heel_rise);
     const double taken_over_rate = rate_after(
-        [&](double time) { return leading_height(other, time, strides_[other].pitch->at(time - strike_time).x); },
+        [&](double time) {
+          return leading_height(leading_leg(other, time, taking.plant), strides_[other].pitch->at(time - strike_time).x);
+        },
         strike_time, h);
-    const double held_rate = rate_before([&](double time) { return held(time, rise); }, strike_time, h);
-    const double per_rise = (held(strike_time, rise + 1e-6) - held(strike_time, rise - 1e-6)) / 2e-6;
+    const double held_rate =
+        rate_before([&](double time) { return leading_height(leading_leg(side, time, holding.plant), rise); }, strike_time, h,
+                    leading_height(holding, rise));
+    const double per_rise = (leading_height(holding, rise + 1e-6) - leading_height(holding, rise - 1e-6)) / 2e-6;
     rises[side] = rise;
     rise_rates[side] = (taken_over_rate - held_rate) / per_rise;
     // A rise from rest that neither dips below flat nor overshoots: no faster at its end than 2.5
@@ -442,15 +571,15 @@ std::optional<std::string> Walk::plan_strides(double strike_flexion, const Swing
   for (int side : {left, right}) {
     // Toe-off: the knee flexed short of the most it can with the ball on the ground.
     const double toe_off = side * step + stance;
-    const glm::dvec3 hip = steady_hip(side, toe_off);
+    const glm::dvec3 hip = steady_hip(side, toe_off).hip;
     const Plant plant = plant_of(side, side * step);
-    const glm::dvec3 ball = plant.ankle + plant.heading * feet_[side].ball;
-    const double closest = glm::length(hip - ball) - glm::length(feet_[side].ball);
-    const double most = flexion_at_reach(thigh_[side], shank_[side], closest) - rest_flexion_[side];
+    const glm::dvec3 ball = plant.ankle + plant.heading * rig_->feet[side].ball;
+    const double closest = glm::length(hip - ball) - glm::length(rig_->feet[side].ball);
+    const double most = flexion_at_reach(rig_->thigh[side], rig_->shank[side], closest) - rig_->rest_flexion[side];
     const double flexion = std::max(other_strike + degrees(2.0), std::min(toe_off_knee, most - toe_off_knee_margin));
     // No faster a roll than fastest_pre_swing_roll where the leg still reaches: at high cadences,
     // where double support all but vanishes, the knee straightens through pre-swing instead.
-    const double reaching = pitch_to_reach(side, plant, hip, knee_reach(side, least_flexion_ + degrees(1.0)));
+    const double reaching = pitch_to_reach(side, plant, hip, knee_reach(side, rig_->least_flexion + degrees(1.0)));
     const double toe_off_pitch = std::max(reaching, std::min(pitch_to_reach(side, plant, hip, knee_reach(side, flexion)),
                                                              rises[side] + fastest_pre_swing_roll / cycle * (stance - step)));
     const double rate = toe_off_pitch_rate_fraction * (toe_off_pitch - rises[side]) / (stance - step);
@@ -494,7 +623,7 @@ std::optional<std::string> Walk::plan_start() {
   distance_offset_ = plant_lead_;
   const Ground standing_ground = ground_at(distance_offset_);
   start_stand_.ankle = standing_ground.point + standing_ground.left * foot_side_[right] +
-                       up * skeleton_->rest_centres()[feet_[right].ankle].y;
+                       up * skeleton_->rest_centres()[rig_->feet[right].ankle].y;
   start_stand_.heading = plant_of(left, 0.0).heading;
   const Body standing = start_body(0.0);
   start_stand_.ankle_angle = shank_lean(right, hip_of(right, standing.hips, standing.pelvis),
@@ -525,7 +654,7 @@ std::optional<std::string> Walk::plan_stop() {
   stop_lift_off_ = lift_off([this](double since) { return stop_body(since); }, other, gait.double_support_time,
                             plant_of(other, stop_strike_ - gait.step_time).heading);
   stop_beside_.ankle = stopping.ankle + (stopping.heading * lateral_axis) * (foot_side_[other] - foot_side_[stop_side_]);
-  stop_beside_.ankle.y = skeleton_->rest_centres()[feet_[other].ankle].y;
+  stop_beside_.ankle.y = skeleton_->rest_centres()[rig_->feet[other].ankle].y;
   stop_beside_.heading = stopping.heading;
   // Twice: the standing hips follow from where the swing puts the foot, its flat ankle from them.
   for (int round = 0; round < 2; ++round) {
@@ -562,14 +691,10 @@ std::optional<std::string> Walk::hand_over(double time, Walk& next) {
   hand_over_toe_off_ = gait_.double_support_time / gait_.step_time;
 
   // The lift-off: the time into the step at which its progress reaches the toe-off.
-  double low = 0.0;
-  double high = hand_over_duration_;
-  for (int i = 0; i < 60; ++i) {
-    const double middle = 0.5 * (low + high);
-    (hand_over_progress(middle, next) < hand_over_toe_off_ ? low : high) = middle;
-  }
+  const double lifting = increasing_root([&](double since) { return hand_over_progress(since, next) - hand_over_toe_off_; },
+                                         0.0, hand_over_duration_, 1e-12 * hand_over_duration_);
   const int other = 1 - hand_over_side_;
-  hand_over_lift_off_ = lift_off([this, &next](double since) { return hand_over_body(since, next); }, other, low,
+  hand_over_lift_off_ = lift_off([this, &next](double since) { return hand_over_body(since, next); }, other, lifting,
                                  plant_of(other, hand_over_strike_ - gait_.step_time).heading);
   const Walk& then = next;
   const FootMotion landing = then.strike_at(other, then.steady_begin_);
@@ -647,7 +772,7 @@ std::optional<std::string> Walk::fit_swing(int side, double& lift, double& faste
   const ResolvedGait& gait = gait_;
   const double lift_off = side * gait.step_time + gait.stance_time;
   std::array<glm::dvec3, intervals + 1> hips{};
-  for (int i = 0; i <= intervals; ++i) hips[i] = steady_hip(side, lift_off + gait.swing_time * i / intervals);
+  for (int i = 0; i <= intervals; ++i) hips[i] = steady_hip(side, lift_off + gait.swing_time * i / intervals).hip;
   const double base = plant_of(side, side * gait.step_time + gait.cycle_time).ankle.y;
   const FootMotion& departure = strides_[side].toe_off;
   const FootMotion& arrival = strides_[side].strike;
@@ -661,7 +786,7 @@ std::optional<std::string> Walk::fit_swing(int side, double& lift, double& faste
     double least = pi;
     for (int i = 0; i <= intervals; ++i) {
       const glm::dvec3 ankle = swing_ankle(swing, gait.swing_time * i / intervals, departure, arrival, base);
-      const double flexion = flexion_at_reach(thigh_[side], shank_[side], glm::length(ankle - hips[i])) - rest_flexion_[side];
+      const double flexion = flexion_at_reach(rig_->thigh[side], rig_->shank[side], glm::length(ankle - hips[i])) - rig_->rest_flexion[side];
       peak = std::max(peak, flexion);
       if (i < intervals * 95 / 100) least = std::min(least, flexion);
     }
@@ -684,7 +809,7 @@ std::optional<std::string> Walk::fit_swing(int side, double& lift, double& faste
     return high;
   };
   const auto stays_bent = [&](double lift) {
-    return rest_flexion_[side] + flexions(lift).second >= least_knee_flexion + swing_knee_margin;
+    return rig_->rest_flexion[side] + flexions(lift).second >= least_knee_flexion + swing_knee_margin;
   };
   lift = fit();
   for (double later : later_fastest_at) {
@@ -759,7 +884,7 @@ Walk::Body Walk::hand_over_body(double since, const Walk& next) const {
     place_swinging(other, hand_over_swing_, since_lift, hand_over_lift_off_, next.strike_at(other, next.steady_begin_),
                    next.plant_of(other, next.steady_begin_).ankle.y, body);
   }
-  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, least_flexion_)));
+  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, rig_->least_flexion)));
   body.hips = hips + up * height;
   if (swinging) pitch_swinging(other, hand_over_swing_, since_lift, hip_of(other, body.hips, pelvis), body.ground.forward, body);
   return body;
@@ -783,7 +908,7 @@ std::size_t Walk::memory_bytes() const {
   std::size_t bytes = memory_of(ground_path_) + swing_bytes(start_swing_) + swing_bytes(stop_swing_) +
                       swing_bytes(hand_over_swing_);
   for (int side : {left, right}) {
-    bytes += memory_of(legs_[side]) + memory_of(strides_[side].knee) + memory_of(strides_[side].pitch) +
+    bytes += memory_of(strides_[side].knee) + memory_of(strides_[side].pitch) +
              swing_bytes(strides_[side].swing);
   }
   // Each gait's walk is made by make_shared: the object and the shared count, in one allocation.
@@ -855,7 +980,7 @@ glm::dquat Walk::pelvis_turn(double heading, double rotation, double tilt) {
 }
 
 glm::dvec3 Walk::hip_of(int side, const glm::dvec3& hips, const glm::dquat& pelvis) const {
-  return hips + pelvis * hip_offset_[side];
+  return hips + pelvis * rig_->hip_offset[side];
 }
 
 Walk::FootPhase Walk::foot_phase(int side, double time) const {
@@ -874,7 +999,7 @@ int Walk::leading_side(double time) const {
 // The plant of the heel strike at steady time `strike`.
 Walk::Plant Walk::plant_of(int side, double strike) const {
   const Ground ground = ground_at(gait_.velocity * strike + plant_lead_);
-  const double ankle_height = skeleton_->rest_centres()[feet_[side].ankle].y;
+  const double ankle_height = skeleton_->rest_centres()[rig_->feet[side].ankle].y;
   return {ground.point + ground.left * foot_side_[side] + up * ankle_height, ground.turn};
 }
 
@@ -886,18 +1011,18 @@ glm::dvec3 Walk::rolled_ankle(int side, const Plant& plant, double pitch) const 
 
 // Where rolling by `pitch` moves the ankle, in the plant's frame.
 glm::dvec3 Walk::rolled_offset(int side, double pitch) const {
-  const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
+  const glm::dvec3& pivot = pitch < 0.0 ? rig_->feet[side].heel : rig_->feet[side].ball;
   return pivot - about_x(pitch) * pivot;
 }
 
 glm::dvec3 Walk::rolled_velocity(int side, const Plant& plant, double pitch, double pitch_rate) const {
-  const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
+  const glm::dvec3& pivot = pitch < 0.0 ? rig_->feet[side].heel : rig_->feet[side].ball;
   return -(plant.heading * glm::cross(lateral_axis, about_x(pitch) * pivot)) * pitch_rate;
 }
 
 // Hip to ankle with the knee flexed by `flexion` from rest.
 double Walk::knee_reach(int side, double flexion) const {
-  return leg_reach(thigh_[side], shank_[side], rest_flexion_[side] + std::max(flexion, 0.0));
+  return leg_reach(rig_->thigh[side], rig_->shank[side], rig_->rest_flexion[side] + std::max(flexion, 0.0));
 }
 
 // The hip midpoint's height at which hip `side` is `reach` from `ankle`, for hips at `hips` (height
@@ -915,7 +1040,7 @@ double Walk::pitch_to_reach(int side, const Plant& plant, const glm::dvec3& hip,
   // With w the ball from the ankle at rest, the ankle is ball - R(pitch) w, and
   // |hip - ankle|^2 = |d|^2 + |w|^2 + 2 d . R(pitch) w for d = hip - ball in the plant's frame:
   // a cos(pitch) + b sin(pitch) = c, the distance falling as the heel rises towards the hip.
-  const glm::dvec3& w = feet_[side].ball;
+  const glm::dvec3& w = rig_->feet[side].ball;
   const glm::dvec3 d = glm::conjugate(plant.heading) * (hip - (plant.ankle + plant.heading * w));
   const double a = d.y * w.y + d.z * w.z;
   const double b = d.z * w.y - d.y * w.z;
@@ -931,23 +1056,33 @@ double Walk::shank_lean(int side, const glm::dvec3& hip, const glm::dvec3& ankle
   const glm::dvec3 along = leg / length;
   const glm::dvec3 pole = glm::normalize(10.0 * forward + up);
   const glm::dvec3 bend = glm::normalize(pole - glm::dot(pole, along) * along);
-  const double t = thigh_[side];
-  const double s = shank_[side];
+  const double t = rig_->thigh[side];
+  const double s = rig_->shank[side];
   const double at_hip = std::acos(std::clamp((t * t + length * length - s * s) / (2.0 * t * length), -1.0, 1.0));
   const glm::dvec3 knee = hip + t * (std::cos(at_hip) * along + std::sin(at_hip) * bend);
   const glm::dvec3 shank = knee - ankle;
-  return std::atan2(glm::dot(shank, forward), glm::dot(shank, up)) - rest_lean_[side];
+  return std::atan2(glm::dot(shank, forward), glm::dot(shank, up)) - rig_->rest_lean[side];
 }
 
 // The pelvis height at steady `time` on the leg of `side`, its foot pitched by `pitch`, its knee on
 // its stance curve.
 double Walk::leading_height(int side, double time, double pitch) const {
+  return leading_height(leading_leg(side, time), pitch);
+}
+
+Walk::LeadingLeg Walk::leading_leg(int side, double time) const {
+  return leading_leg(side, time, plant_of(side, foot_phase(side, time).strike));
+}
+
+Walk::LeadingLeg Walk::leading_leg(int side, double time, const Plant& plant) const {
   const Ground ground = ground_at(gait_.velocity * time);
-  const FootPhase phase = foot_phase(side, time);
-  const glm::dvec3 ankle = rolled_ankle(side, plant_of(side, phase.strike), pitch);
-  const glm::dquat pelvis = pelvis_turn(ground.heading, pelvic_rotation_at(time), pelvic_tilt_at(time));
-  return riding_height(side, ground.point + ground.left * lateral_at(time), pelvis, ankle,
-                       strides_[side].knee->at(phase.since_strike).x);
+  return {side, ground.point + ground.left * lateral_at(time), ground.forward,
+          pelvis_turn(ground.heading, pelvic_rotation_at(time), pelvic_tilt_at(time)), plant,
+          strides_[side].knee->at(foot_phase(side, time).since_strike).x};
+}
+
+double Walk::leading_height(const LeadingLeg& leg, double pitch) const {
+  return riding_height(leg.side, leg.hips, leg.pelvis, rolled_ankle(leg.side, leg.plant, pitch), leg.flexion);
 }
 
 // The hip midpoint's height on the leg of `side` reaching `ankle` with its knee flexed by `flexion`
@@ -962,32 +1097,29 @@ double Walk::riding_height(int side, const glm::dvec3& hips, const glm::dquat& p
 }
 
 // The hip of `side` at steady `time`, the pelvis riding on the leading leg.
-glm::dvec3 Walk::steady_hip(int side, double time) const {
+Walk::SteadyHip Walk::steady_hip(int side, double time) const {
   const int lead = leading_side(time);
-  const Ground ground = ground_at(gait_.velocity * time);
-  const double height = leading_height(lead, time, strides_[lead].pitch->at(foot_phase(lead, time).since_strike).x);
-  const glm::dquat pelvis = pelvis_turn(ground.heading, pelvic_rotation_at(time), pelvic_tilt_at(time));
-  return hip_of(side, ground.point + ground.left * lateral_at(time) + up * height, pelvis);
+  const LeadingLeg leg = leading_leg(lead, time);
+  const double height = leading_height(leg, strides_[lead].pitch->at(foot_phase(lead, time).since_strike).x);
+  return {hip_of(side, leg.hips + up * height, leg.pelvis), leg.forward};
 }
 
 // Where and how the foot of `side` leaves the ground `at` seconds into a step that `body_at` poses,
 // the foot's heading `heading`: for the swings of starts, stops and gait changes.
 template <class BodyAt>
 Walk::FootMotion Walk::lift_off(BodyAt body_at, int side, double at, const glm::dquat& heading) const {
-  const auto ankle_angle = [&](double since) {
-    const Body body = body_at(since);
-    const glm::dquat& pelvis = body.pelvis;
-    return shank_lean(side, hip_of(side, body.hips, pelvis), body.ankle[side], body.ground.forward) - body.pitch[side];
+  const auto angle_in = [&](const Body& body) {
+    return shank_lean(side, hip_of(side, body.hips, body.pelvis), body.ankle[side], body.ground.forward) - body.pitch[side];
   };
   const double h = 1e-5 * gait_.step_time;
   const Body lifting = body_at(at);
   FootMotion motion;
   motion.ankle = lifting.ankle[side];
-  motion.velocity = rate_before([&](double since) { return body_at(since).ankle[side]; }, at, h);
+  motion.velocity = rate_before([&](double since) { return body_at(since).ankle[side]; }, at, h, motion.ankle);
   motion.heading = heading;
   motion.pitch = lifting.pitch[side];
-  motion.ankle_angle = ankle_angle(at);
-  motion.ankle_rate = rate_before(ankle_angle, at, h);
+  motion.ankle_angle = angle_in(lifting);
+  motion.ankle_rate = rate_before([&](double since) { return angle_in(body_at(since)); }, at, h, motion.ankle_angle);
   return motion;
 }
 
@@ -1012,12 +1144,12 @@ Walk::FootMotion Walk::stance_motion(int side, double time) const {
   const double pitch_rate = strides_[side].pitch->derivative(phase.since_strike - (ending ? 1e-9 * gait_.cycle_time : 0.0)).x;
   const auto ankle_angle = [&](double at) {
     const FootPhase then = foot_phase(side, at);
-    const Plant on = plant_of(side, then.strike);
+    const Plant on = then.strike == phase.strike ? plant : plant_of(side, then.strike);
     const double rolled = strides_[side].pitch->at(then.since_strike).x;
-    const glm::dvec3 hip = steady_hip(side, at);
+    const SteadyHip hip = steady_hip(side, at);
     const glm::dvec3 ankle = rolled_ankle(side, on, rolled);
     // At toe-off the ankle where the trailing leg reaches it (steady_body).
-    return shank_lean(side, hip, ending ? within_reach(side, hip, ankle) : ankle, ground_at(gait_.velocity * at).forward) - rolled;
+    return shank_lean(side, hip.hip, ending ? within_reach(side, hip.hip, ankle) : ankle, hip.forward) - rolled;
   };
   FootMotion motion;
   motion.ankle = rolled_ankle(side, plant, pitch);
@@ -1026,7 +1158,8 @@ Walk::FootMotion Walk::stance_motion(int side, double time) const {
   motion.pitch = pitch;
   motion.ankle_angle = ankle_angle(time);
   const double h = 1e-5 * gait_.step_time;
-  motion.ankle_rate = ending ? rate_before(ankle_angle, time, h) : rate_after(ankle_angle, time, h);
+  motion.ankle_rate = ending ? rate_before(ankle_angle, time, h, motion.ankle_angle)
+                             : rate_after(ankle_angle, time, h, motion.ankle_angle);
   return motion;
 }
 
@@ -1043,24 +1176,24 @@ glm::dvec3 Walk::swing_ankle(const Swing& swing, double since_lift, const FootMo
   return ankle;
 }
 
-// `ankle`, pulled towards `hip` where the leg would otherwise straighten past least_flexion_: a
+// `ankle`, pulled towards `hip` where the leg would otherwise straighten past the least flexion: a
 // smooth maximum of the knee's flexion and that least, so that a swinging leg keeps its knee's
 // plane (a straight leg has none), and a trailing leg short of its foot (the header's comment) meets
 // its swing with the same knee. Bent well beyond the least it changes nothing.
 glm::dvec3 Walk::within_reach(int side, const glm::dvec3& hip, const glm::dvec3& ankle) const {
   const glm::dvec3 leg = ankle - hip;
   const double length = glm::length(leg);
-  if (length < straightening_reach_[side]) return ankle;  // bent well beyond the least
-  const double flexion = flexion_at_reach(thigh_[side], shank_[side], length) - rest_flexion_[side];
+  if (length < rig_->straightening_reach[side]) return ankle;  // bent well beyond the least
+  const double flexion = flexion_at_reach(rig_->thigh[side], rig_->shank[side], length) - rig_->rest_flexion[side];
   const double kept =
-      least_flexion_ + within_reach_softness * std::log1p(std::exp((flexion - least_flexion_) / within_reach_softness));
+      rig_->least_flexion + within_reach_softness * std::log1p(std::exp((flexion - rig_->least_flexion) / within_reach_softness));
   return hip + leg * (knee_reach(side, kept) / length);
 }
 
 // A foot on the ground: `plant` rolled by `pitch`.
 void Walk::place_rolled(int side, const Plant& plant, double pitch, Body& body) const {
   const glm::dquat roll = about_x(pitch);
-  const glm::dvec3& pivot = pitch < 0.0 ? feet_[side].heel : feet_[side].ball;
+  const glm::dvec3& pivot = pitch < 0.0 ? rig_->feet[side].heel : rig_->feet[side].ball;
   body.ankle[side] = plant.ankle + plant.heading * (pivot - roll * pivot);
   body.pitch[side] = pitch;
   body.foot[side] = plant.heading * roll;
@@ -1080,7 +1213,7 @@ void Walk::place_swinging(int side, const Swing& swing, double since_lift, const
 // `pitch`, or the nearest pitch that keeps the heel and the ball of a foot whose ankle is at
 // `height` on or above the ground.
 double Walk::clear_of_ground(int side, double height, double pitch) const {
-  for (const SolePoint& point : sole_points_[side]) {
+  for (const SolePoint& point : rig_->sole_points[side]) {
     // The point's height above the ankle is p.y cos(pitch) - p.z sin(pitch) = r cos(pitch + phase):
     // it must be no lower than at rest above the ground, which rules out a band of pitch + phase
     // about pi (the point at its lowest, under the ankle).
@@ -1158,10 +1291,11 @@ Walk::Body Walk::steady_body(double time) const {
       // cycle's straight start: the pitch is eased into both ends.
       const double lift_time = trailing.strike + gait_.stance_time;
       const double land_time = trailing.strike + gait_.cycle_time;
-      const glm::dvec3 lifting_hip = steady_hip(trail, lift_time);
-      const double lifting = shank_lean(trail, lifting_hip, within_reach(trail, lifting_hip, from.ankle),
-                                        ground_at(gait_.velocity * lift_time).forward);
-      const double landing_lean = shank_lean(trail, steady_hip(trail, land_time), to.ankle, ground_at(gait_.velocity * land_time).forward);
+      const SteadyHip lifting_hip = steady_hip(trail, lift_time);
+      const double lifting = shank_lean(trail, lifting_hip.hip, within_reach(trail, lifting_hip.hip, from.ankle),
+                                        lifting_hip.forward);
+      const SteadyHip landing_hip = steady_hip(trail, land_time);
+      const double landing_lean = shank_lean(trail, landing_hip.hip, to.ankle, landing_hip.forward);
       const double arrival = smoothstep(since_lift / stride.swing.duration);
       miss = (1.0 - arrival) * (from.ankle_angle - (lifting - from.pitch)) + arrival * (to.ankle_angle - (landing_lean - to.pitch));
     }
@@ -1194,7 +1328,7 @@ Walk::Body Walk::start_body(double time) const {
   if (start_swing_.path) {
     place_swinging(right, start_swing_, start_duration_ * progress, start_stand_, strike_at(right, gait.step_time),
                    start_stand_.ankle.y, body);
-    height = std::min(height, reaching_height(right, hips, pelvis, body.ankle[right], knee_reach(right, least_flexion_)));
+    height = std::min(height, reaching_height(right, hips, pelvis, body.ankle[right], knee_reach(right, rig_->least_flexion)));
   } else {  // planning the start: standing
     place_rolled(right, Plant{start_stand_.ankle, plant_of(left, 0.0).heading}, 0.0, body);
   }
@@ -1240,7 +1374,7 @@ Walk::Body Walk::stop_body(double since_stop) const {
   } else {
     place_swinging(other, stop_swing_, since_lift, stop_lift_off_, stop_beside_, stop_beside_.ankle.y, body);
   }
-  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, least_flexion_)));
+  height = std::min(height, reaching_height(other, hips, pelvis, body.ankle[other], knee_reach(other, rig_->least_flexion)));
   body.hips = hips + up * height;
   if (swinging) {
     pitch_swinging(other, stop_swing_, since_lift, hip_of(other, body.hips, pelvis), body.ground.forward, body);
@@ -1288,12 +1422,12 @@ void Walk::pose_body(const Body& body, Pose& pose) const {
   std::fill(pose.local_rotations.begin(), pose.local_rotations.end(), glm::dquat(1.0, 0.0, 0.0, 0.0));
   const Skeleton& skeleton = *skeleton_;
   const glm::dquat& pelvis = body.pelvis;
-  pose.root_translation = body.hips + pelvis * hips_to_root_ - skeleton.rest_centres()[root_];
-  pose.local_rotations[root_] = pelvis;
+  pose.root_translation = body.hips + pelvis * rig_->hips_to_root - skeleton.rest_centres()[rig_->root];
+  pose.local_rotations[rig_->root] = pelvis;
 
   // The spine turns back what the pelvis turns, so the chest faces the way of travel.
   const glm::dquat counter = about_y(-0.5 * body.rotation) * about_z(-0.5 * body.tilt);
-  for (int vertebra : spine_) {
+  for (int vertebra : rig_->spine) {
     if (vertebra >= 0) pose.local_rotations[vertebra] = counter;
   }
 
@@ -1305,14 +1439,14 @@ void Walk::pose_body(const Body& body, Pose& pose) const {
     LimbOptions options;
     options.swivel.mode = SwivelMode::pole;  // the knee points the way of travel
     options.swivel.pole = goal.position + body.ground.forward * (10.0 * skeleton.body_height()) + up * skeleton.body_height();
-    legs_[side]->solve(goal, options, pose);
+    rig_->legs[side]->solve(goal, options, pose);
   }
 
   const glm::dquat swing = about_x(body.arm_swing);  // the left arm's; the right swings the other way
   for (int side : {left, right}) {
-    if (shoulder_[side] < 0) continue;
-    pose.local_rotations[shoulder_[side]] = (side == left ? swing : glm::conjugate(swing)) * arm_hang_[side];
-    pose.local_rotations[elbow_[side]] = elbow_bend_[side];
+    if (rig_->shoulder[side] < 0) continue;
+    pose.local_rotations[rig_->shoulder[side]] = (side == left ? swing : glm::conjugate(swing)) * rig_->arm_hang[side];
+    pose.local_rotations[rig_->elbow[side]] = rig_->elbow_bend[side];
   }
 }
 

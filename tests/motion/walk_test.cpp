@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -495,6 +497,42 @@ TEST_CASE("a gait's walks on any path take its straight walk's swing fit, whatev
     CHECK(pose.root_translation == expected.root_translation);
     CHECK(pose.local_rotations == expected.local_rotations);
   }
+}
+
+TEST_CASE("walks of several humanoids built in turn each walk as their humanoid's first walk did", "[walk]") {
+  const SharedSkeleton little = little_humanoid();
+  const ResolvedGait little_gait = gait_for(*little);
+  std::optional<Walk> little_first = walk_of(little, little_gait);
+  std::optional<Walk> long_first = walk_of(long_legged(), gait_for(*long_legged()));
+  Pose expected(*little);
+  Pose pose(*little);
+  const auto check_same = [&](const Walk& walk, const Walk& first) {
+    for (double time : {0.0, 0.45, 1.3, 4.0}) {
+      first.sample(time, expected);
+      walk.sample(time, pose);
+      CHECK(pose.root_translation == expected.root_translation);
+      CHECK(pose.local_rotations == expected.local_rotations);
+    }
+  };
+  check_same(walk_of(little, little_gait), *little_first);  // while both humanoids walk
+  const Walk little_again = walk_of(little, little_gait);
+  little_first.reset();
+  long_first.reset();
+  // The long-legged humanoid has gone with its walk; a copy of the Little, wherever it lies, is read anew.
+  const SharedSkeleton copy = std::make_shared<const Skeleton>(*little);
+  check_same(walk_of(copy, gait_for(*copy)), little_again);
+}
+
+TEST_CASE("a humanoid goes with its last walk: no cache keeps it", "[walk]") {
+  SharedSkeleton skeleton = std::make_shared<const Skeleton>(*little_humanoid());
+  const std::weak_ptr<const Skeleton> watched = skeleton;
+  std::optional<Walk> walk = walk_of(skeleton, gait_for(*skeleton));
+  std::optional<Walk> another = walk_of(skeleton, gait_for(*skeleton));  // shares what the first read of it
+  skeleton.reset();
+  walk.reset();
+  CHECK_FALSE(watched.expired());  // `another` walks it still
+  another.reset();
+  CHECK(watched.expired());
 }
 
 TEST_CASE("a walk needs legs and feet", "[walk]") {

@@ -275,14 +275,15 @@ TEST_CASE("a stream's memory is about one walk's per character, and grows with i
   json same = json::array();
   for (int i = 0; i < count; ++i) same.push_back({{"humanoid", "Little"}, {"start", {2.0 * i, 0.0}}});
   result_of(service, host, stream_request(same));
-  CHECK(static_cast<double>(host.streams.at(9)->memory_bytes()) / static_cast<double>(one) < 0.5 * count);
+  CHECK(static_cast<double>(host.streams.at(9)->memory_bytes()) / static_cast<double>(one) < 0.6 * count);
 
   for (int i = 0; i < 4; ++i) {
     host.next_frame[7] = 120 * (i + 1);
     result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"step_frequency", 120 - 5 * i}}}});
   }
+  // Each change adds a walk; the character's poses and frame (about a third of a walk) stay one.
   const double changed = static_cast<double>(host.streams.at(7)->memory_bytes()) / static_cast<double>(one);
-  CHECK(changed > 4.0);
+  CHECK(changed > 3.5);
   CHECK(changed < 6.5);
 }
 

@@ -23,6 +23,8 @@
 // and the gait's walks along every path take it. A process-wide cache keeps the fits of the last
 // 1,024 (humanoid, gait) pairs built (direct-mapped: a new pair may displace an older one), so that
 // walks of one gait on many paths cost a fraction of the first. What it holds never changes a walk.
+// Likewise the walks of one humanoid share what they read of it (its limb chains, feet and rest
+// geometry), read once while any of them lives.
 //
 // The pelvis rides on the leading leg, the one whose heel struck last: its height is where that leg
 // reaches its foot with the knee at the stance flexion curve (flexing to `stance_knee_flexion` in
@@ -115,15 +117,16 @@ class Walk {
   const Skeleton& skeleton() const { return *skeleton_; }
   const SharedSkeleton& shared_skeleton() const { return skeleton_; }
   // The heel and ball of each foot (0 left, 1 right).
-  const FootPoints& foot(int side) const { return feet_[side]; }
+  const FootPoints& foot(int side) const { return rig_->feet[side]; }
   // The times of a stance's events after its heel strike, s (the left foot's; the right's are the
   // same): foot flat, heel-off, and toe-off (the stance time).
   double foot_flat_time() const { return foot_flat_; }
   double heel_off_time() const { return strides_[0].heel_off; }
 
-  // The heap bytes the walk holds: its curves (ground path, strides, swings), its limb chains and
-  // the walks in the gaits of its changes (which walks made by with_change from one another share);
-  // not the Walk object itself, nor the shared skeleton.
+  // The heap bytes the walk holds: its curves (ground path, strides, swings) and the walks in the
+  // gaits of its changes (which walks made by with_change from one another share); not the Walk
+  // object itself, nor the shared skeleton, nor what the walks of that skeleton share of it (its
+  // limb chains, feet and rest geometry).
   std::size_t memory_bytes() const;
 
  private:
@@ -194,8 +197,36 @@ class Walk {
     double lift[2]{};
     double fastest[2]{};
     bool straightens[2]{};  // Stride::swing_straightens
+    int lowest_at[2]{};     // the sample of each loading response where the pelvis is lowest (plan_strides)
   };
   class SwingFits;  // walk.cpp: the cache of the fits of (humanoid, gait) pairs
+  // What a walk reads from its skeleton: the legs, feet, arms and spine and their rest geometry.
+  struct SolePoint {  // for clear_of_ground: a heel or ball as r cos(pitch + phase) above the ankle
+    double radius = 0.0;
+    double phase = 0.0;
+    double rest_height = 0.0;  // above the ground at rest
+  };
+  struct Rig {
+    SharedSkeleton skeleton;
+    std::optional<LimbChain> legs[2];
+    FootPoints feet[2];
+    int root = 0;
+    glm::dvec3 hips_to_root{0.0};     // rest, humanoid frame
+    glm::dvec3 hip_offset[2]{};       // each hip from the hip midpoint, rest
+    double thigh[2]{};
+    double shank[2]{};
+    double rest_flexion[2]{};         // the angle between thigh and shank at rest, radians
+    double rest_lean[2]{};            // the shank's forward lean at rest, radians
+    double least_flexion = 0.0;       // from rest: what every knee keeps, away from full extension
+    double straightening_reach[2]{};  // beyond this hip-to-ankle distance within_reach pulls the ankle in
+    SolePoint sole_points[2][2]{};    // per side: heel, ball
+    int spine[2]{-1, -1};             // vl5, vt6
+    int shoulder[2]{-1, -1};
+    int elbow[2]{-1, -1};
+    glm::dquat arm_hang[2]{};         // turns each rest upper arm to hang down
+    glm::dquat elbow_bend[2]{};       // each elbow's relaxed flexion
+  };
+  class Rigs;       // walk.cpp: the cache of the rigs of the skeletons walking
 
   Walk() = default;
   static Result<Walk, std::string> build_steady(SharedSkeleton skeleton, const ResolvedGait& gait,
@@ -203,6 +234,7 @@ class Walk {
   static Result<Walk, std::string> steady_walk(SharedSkeleton skeleton, const ResolvedGait& gait,
                                                const std::optional<Curve<2>>& ground_path, const SwingFit* fit);
   std::optional<std::string> read_skeleton();
+  static Result<std::shared_ptr<const Rig>, std::string> rig_of(const SharedSkeleton& skeleton);
   std::optional<std::string> plan_strides(double strike_flexion, const SwingFit* fit);
   std::optional<std::string> plan_start();
   std::optional<std::string> plan_stop();
@@ -251,7 +283,26 @@ class Walk {
   double pitch_to_reach(int side, const Plant& plant, const glm::dvec3& hip, double reach) const;
   double shank_lean(int side, const glm::dvec3& hip, const glm::dvec3& ankle, const glm::dvec3& forward) const;
   double leading_height(int side, double time, double pitch) const;
-  glm::dvec3 steady_hip(int side, double time) const;
+  // The leading leg of `side` at a steady time, its foot's pitch aside: the hips (height aside), the
+  // pelvis's turn, the foot's plant and the stance knee's flexion.
+  struct LeadingLeg {
+    int side;
+    glm::dvec3 hips;
+    glm::dvec3 forward;  // the ground's, under the hips
+    glm::dquat pelvis;
+    Plant plant;
+    double flexion;
+  };
+  LeadingLeg leading_leg(int side, double time) const;
+  LeadingLeg leading_leg(int side, double time, const Plant& plant) const;  // the foot's plant known
+  double leading_height(const LeadingLeg& leg, double pitch) const;
+  // The hip of `side` at steady `time`, the pelvis riding on the leading leg, and the ground's
+  // forward direction under the hips.
+  struct SteadyHip {
+    glm::dvec3 hip;
+    glm::dvec3 forward;
+  };
+  SteadyHip steady_hip(int side, double time) const;
   FootMotion stance_motion(int side, double time) const;
   FootMotion strike_at(int side, double strike) const;
   FootMotion strike_on(int side, const Plant& plant) const;
@@ -272,30 +323,9 @@ class Walk {
   std::optional<Curve<2>> ground_path_;
   WalkEnds ends_;
 
-  // The skeleton's legs, feet, arms and spine.
-  std::optional<LimbChain> legs_[2];
-  FootPoints feet_[2];
-  int root_ = 0;
-  glm::dvec3 hips_to_root_{0.0};     // rest, humanoid frame
-  glm::dvec3 hip_offset_[2]{};       // each hip from the hip midpoint, rest
-  double thigh_[2]{};
-  double shank_[2]{};
-  double rest_flexion_[2]{};         // the angle between thigh and shank at rest, radians
-  double rest_lean_[2]{};            // the shank's forward lean at rest, radians
-  double least_flexion_ = 0.0;       // from rest: what every knee keeps, away from full extension
-  double straightening_reach_[2]{};  // beyond this hip-to-ankle distance within_reach pulls the ankle in
-  // For clear_of_ground: each foot's heel and ball as r cos(pitch + phase) above the ankle.
-  struct SolePoint {
-    double radius = 0.0;
-    double phase = 0.0;
-    double rest_height = 0.0;  // above the ground at rest
-  };
-  SolePoint sole_points_[2][2]{};    // per side: heel, ball
-  int spine_[2]{-1, -1};             // vl5, vt6
-  int shoulder_[2]{-1, -1};
-  int elbow_[2]{-1, -1};
-  glm::dquat arm_hang_[2]{};         // turns each rest upper arm to hang down
-  glm::dquat elbow_bend_[2]{};       // each elbow's relaxed flexion
+  // The skeleton's legs, feet, arms and spine, as every walk of it reads them: built once per
+  // skeleton and shared by its walks (Rigs, walk.cpp).
+  std::shared_ptr<const Rig> rig_;
 
   // The steady gait.
   double foot_side_[2]{};       // each ankle's lateral offset from the path: half the step width
