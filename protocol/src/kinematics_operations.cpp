@@ -1,6 +1,7 @@
 // pose.fk and ik.solve: forward kinematics of a pose, and the SRS limb solver.
 
 #include <array>
+#include <memory>
 #include <span>
 #include <string>
 #include <utility>
@@ -29,11 +30,11 @@ using motion::SwivelMode;
 template <class T, std::size_t N>
 T choice_of(const Field& field, const std::array<std::pair<const char*, T>, N>& choices) {
   const std::string& name = field.string();
-  std::string names;
   for (const auto& [choice, value] : choices) {
     if (name == choice) return value;
-    names.append(names.empty() ? "" : ", ").append(quote(choice));
   }
+  std::string names;
+  for (const auto& choice : choices) names.append(names.empty() ? "" : ", ").append(quote(choice.first));
   field.reject(joined("expected one of ", names, "; got ", quote(name)));
 }
 
@@ -53,11 +54,17 @@ std::vector<bool> read_pose(const Object& fields, const Skeleton& skeleton, Pose
   return rotations ? read_rotations(*rotations, skeleton, pose) : std::vector<bool>(skeleton.joint_count(), false);
 }
 
-LimbChain chain_of(const Field& field, const SharedSkeleton& skeleton) {
+// The chain `field` names on the humanoid `humanoid` names, whose skeleton is `skeleton`: an arm or
+// leg as the registry holds it, or three joints.
+std::shared_ptr<const LimbChain> chain_of(const Field& field, const Field& humanoid, const SharedSkeleton& skeleton,
+                                          const HumanoidRegistry& humanoids) {
   if (field.value().is_string()) {
-    auto chain = LimbChain::build(skeleton, choice_of(field, limb_names));
+    const motion::Limb limb = choice_of(field, limb_names);
+    // Unless the name was loaded anew since the skeleton was found.
+    if (auto held = humanoids.find_limb(humanoid.string(), limb); held && &held->skeleton() == skeleton.get()) return held;
+    auto chain = LimbChain::build(skeleton, limb);
     if (!chain) field.not_found(joined("the humanoid has no ", field.string(), ": ", chain.error()));
-    return std::move(chain).value();
+    return std::make_shared<const LimbChain>(std::move(chain).value());
   }
   constexpr std::array<const char*, 3> parts = {"root", "middle", "end"};
   const Object joints = field.object({parts[0], parts[1], parts[2]});
@@ -69,7 +76,7 @@ LimbChain chain_of(const Field& field, const SharedSkeleton& skeleton) {
   }
   auto chain = LimbChain::build(skeleton, names[0], names[1], names[2]);
   if (!chain) field.reject(chain.error());
-  return std::move(chain).value();
+  return std::make_shared<const LimbChain>(std::move(chain).value());
 }
 
 LimbGoal goal_of(const Field& field) {
@@ -144,38 +151,48 @@ motion::LimbOptions limb_options_of(const Object& request, bool& swivel_from_pos
   return options;
 }
 
-// Built member by member: nlohmann's nested initializer lists copy every value they hold, which on
-// the path of every ik.solve reply costs more than the solve.
-Json solution_json(const LimbChain& chain, const motion::LimbRotations& rotations, const motion::LimbSolution& solution) {
+void write_solution(JsonText& out, const LimbChain& chain, const motion::LimbRotations& rotations,
+                    const motion::LimbSolution& solution) {
   const auto names = chain.skeleton().joint_names();
-  Json joints = Json::object();
-  joints[names[chain.root_joint()]] = json_of(rotations.root);
-  joints[names[chain.middle_joint()]] = json_of(rotations.middle);
-  joints[names[chain.end_joint()]] = json_of(rotations.end);
-  Json result = Json::object();
-  result["rotations"] = std::move(joints);
-  result["reached"] = solution.reached;
-  result["limits_met"] = solution.limits_met;
-  result["residual"] = solution.residual;
-  result["orientation_residual"] = solution.orientation_residual;
-  result["swivel"] = solution.swivel;
-  result["hinge_angle"] = solution.hinge_angle;
+  out.begin_object();
+  out.key("rotations");
+  out.begin_object();
+  out.key(names[chain.root_joint()]);
+  out.rotation(rotations.root);
+  out.key(names[chain.middle_joint()]);
+  out.rotation(rotations.middle);
+  out.key(names[chain.end_joint()]);
+  out.rotation(rotations.end);
+  out.end_object();
+  out.key("reached");
+  out.boolean(solution.reached);
+  out.key("limits_met");
+  out.boolean(solution.limits_met);
+  out.key("residual");
+  out.number(solution.residual);
+  out.key("orientation_residual");
+  out.number(solution.orientation_residual);
+  out.key("swivel");
+  out.number(solution.swivel);
+  out.key("hinge_angle");
+  out.number(solution.hinge_angle);
   if (const auto arcs = solution.feasible_arcs()) {
-    Json list = Json::array();
+    out.key("feasible_arcs");
+    out.begin_array();
     for (const motion::SwivelArc& arc : std::span(arcs->arcs).first(arcs->count)) {
-      Json pair = Json::array();
-      pair.push_back(arc.start);
-      pair.push_back(arc.end);
-      list.push_back(std::move(pair));
+      out.begin_array();
+      out.number(arc.start);
+      out.number(arc.end);
+      out.end_array();
     }
-    result["feasible_arcs"] = std::move(list);
+    out.end_array();
   }
-  return result;
+  out.end_object();
 }
 
 }  // namespace
 
-Json pose_fk(const Field& request, Context& context) {
+void pose_fk(const Field& request, Context& context, JsonText& result) {
   const Object fields = operation_fields(request, {"humanoid", "root", "rotations", "euler"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
   Pose pose(*skeleton);
@@ -183,20 +200,31 @@ Json pose_fk(const Field& request, Context& context) {
   if (const auto euler = fields.optional("euler")) read_euler(*euler, *skeleton, rotated, pose);
   motion::WorldPose world(*skeleton);
   motion::forward_kinematics(*skeleton, pose, world);
-  Json positions = Json::object();
-  Json orientations = Json::object();
+  const auto names = skeleton->joint_names();
+  result.begin_object();
+  result.key("positions");
+  result.begin_object();
   for (std::size_t i = 0; i < skeleton->joint_count(); ++i) {
-    const std::string& name = skeleton->joint_names()[i];
-    positions[name] = json_of(world.positions[i]);
-    orientations[name] = json_of(world.orientations[i]);
+    result.key(names[i]);
+    result.vector(world.positions[i]);
   }
-  return {{"positions", std::move(positions)}, {"orientations", std::move(orientations)}};
+  result.end_object();
+  result.key("orientations");
+  result.begin_object();
+  for (std::size_t i = 0; i < skeleton->joint_count(); ++i) {
+    result.key(names[i]);
+    result.rotation(world.orientations[i]);
+  }
+  result.end_object();
+  result.end_object();
 }
 
-Json ik_solve(const Field& request, Context& context) {
+void ik_solve(const Field& request, Context& context, JsonText& result) {
   const Object fields = operation_fields(request, {"humanoid", "chain", "goal", "goals", "swivel", "options", "pose"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
-  const LimbChain chain = chain_of(fields.required("chain"), skeleton);
+  const std::shared_ptr<const LimbChain> held_chain =
+      chain_of(fields.required("chain"), fields.required("humanoid"), skeleton, context.humanoids);
+  const LimbChain& chain = *held_chain;
   const auto batch = fields.optional("goals");
   std::vector<Field> goal_fields;
   if (batch) {
@@ -222,14 +250,16 @@ Json ik_solve(const Field& request, Context& context) {
   std::vector<motion::LimbRotations> rotations(goals.size());
   std::vector<motion::LimbSolution> solutions(goals.size());
   chain.solve_batch(goals, options, pose, rotations, solutions);
-  Json results = Json::array();
-  for (std::size_t i = 0; i < goals.size(); ++i) {
-    // Every goal the fields let through is one the solver takes.
-    if (solutions[i].status == motion::LimbStatus::invalid_goal) fail(ErrorCode::internal, "the solver refused a goal");
-    results.push_back(solution_json(chain, rotations[i], solutions[i]));
+  // Every goal the fields let through is one the solver takes.
+  for (const motion::LimbSolution& solution : solutions) {
+    if (solution.status == motion::LimbStatus::invalid_goal) fail(ErrorCode::internal, "the solver refused a goal");
   }
-  if (batch) return {{"solutions", std::move(results)}};
-  return {{"solution", std::move(results[0])}};
+  result.begin_object();
+  result.key(batch ? "solutions" : "solution");
+  if (batch) result.begin_array();
+  for (std::size_t i = 0; i < goals.size(); ++i) write_solution(result, chain, rotations[i], solutions[i]);
+  if (batch) result.end_array();
+  result.end_object();
 }
 
 }  // namespace strider::protocol

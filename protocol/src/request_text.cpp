@@ -20,12 +20,50 @@ std::string parser_message(std::string_view what) {
   return message;
 }
 
+// One object or array being read, the request's or one within it.
+struct BuildLevel {
+  static constexpr std::size_t kept_buckets = 1024;
+
+  bool array = false;
+  std::size_t index = 0;  // of the element being read, in an array
+  std::string name;       // of the member being read, in an object
+  std::vector<std::string> names;  // of the members read so far, while there are few of them
+  std::unordered_set<std::string> many_names;  // all of them, once there are many
+  Json* value = nullptr;  // the object or array being filled
+
+  void enter(bool is_array, Json* container) {
+    array = is_array;
+    index = 0;
+    name.clear();
+    names.clear();
+    if (many_names.bucket_count() > kept_buckets) {
+      many_names = {};  // a thread keeps its levels: not the table of an object of many members
+    } else {
+      many_names.clear();
+    }
+    value = container;
+  }
+  // False when the object already has a member of `name`.
+  bool add_name() {
+    constexpr std::size_t few = 16;
+    if (many_names.empty() && names.size() < few) {
+      if (std::find(names.begin(), names.end(), name) != names.end()) return false;
+      names.push_back(name);
+      return true;
+    }
+    if (many_names.empty()) many_names.insert(names.begin(), names.end());
+    return many_names.insert(name).second;
+  }
+};
+
 // Builds the request's value from the parser's events, knowing at each the path of the value being
 // read; rejects a name given twice in an object and a request beyond the limits of its shape. Its
-// levels are kept and reused, so most requests cost it no allocation beyond the value's own.
+// levels are the thread's, kept from request to request, so that most requests cost it no
+// allocation beyond the value's own.
 class RequestBuilder {
  public:
-  RequestBuilder(Json& root, const Limits& limits) : root_(root), limits_(limits) {}
+  RequestBuilder(Json& root, const Limits& limits, std::vector<BuildLevel>& levels)
+      : root_(root), limits_(limits), levels_(levels) {}
 
   bool null() { return add(nullptr); }
   bool boolean(bool value) { return add(value); }
@@ -41,7 +79,7 @@ class RequestBuilder {
   bool end_array() { return close(); }
 
   bool key(std::string& name) {
-    Level& level = levels_[depth_ - 1];
+    BuildLevel& level = levels_[depth_ - 1];
     level.name = name;
     if (level.value->size() >= limits_.max_object_members) {
       exceed(joined("an object of more than max_object_members (", std::to_string(limits_.max_object_members), ") members"));
@@ -65,34 +103,6 @@ class RequestBuilder {
     fail(ErrorCode::limit_exceeded, joined(path(), ": ", what));
   }
 
-  struct Level {
-    bool array = false;
-    std::size_t index = 0;  // of the element being read, in an array
-    std::string name;       // of the member being read, in an object
-    std::vector<std::string> names;  // of the members read so far, while there are few of them
-    std::unordered_set<std::string> many_names;  // all of them, once there are many
-    Json* value = nullptr;  // the object or array being filled
-
-    void enter(bool is_array, Json* container) {
-      array = is_array;
-      index = 0;
-      name.clear();
-      names.clear();
-      many_names.clear();
-      value = container;
-    }
-    // False when the object already has a member of `name`.
-    bool add_name() {
-      constexpr std::size_t few = 16;
-      if (many_names.empty() && names.size() < few) {
-        if (std::find(names.begin(), names.end(), name) != names.end()) return false;
-        names.push_back(name);
-        return true;
-      }
-      if (many_names.empty()) many_names.insert(names.begin(), names.end());
-      return many_names.insert(name).second;
-    }
-  };
 
   // Puts a value where the text has it: the root, the next element, or the member just named.
   template <class Value>
@@ -101,7 +111,7 @@ class RequestBuilder {
       root_ = Json(std::forward<Value>(value));
       return &root_;
     }
-    Level& level = levels_[depth_ - 1];
+    BuildLevel& level = levels_[depth_ - 1];
     if (level.array) {
       level.value->push_back(Json(std::forward<Value>(value)));
       return &level.value->back();
@@ -152,7 +162,7 @@ class RequestBuilder {
   std::string path() const {
     std::string path = "$";
     for (std::size_t i = 0; i < depth_; ++i) {
-      const Level& level = levels_[i];
+      const BuildLevel& level = levels_[i];
       path = level.array ? element_path(path, level.index) : member_path(path, level.name);
     }
     return path;
@@ -160,7 +170,7 @@ class RequestBuilder {
 
   Json& root_;
   const Limits& limits_;
-  std::vector<Level> levels_;
+  std::vector<BuildLevel>& levels_;
   std::size_t depth_ = 0;
   std::size_t values_ = 0;
 };
@@ -171,8 +181,9 @@ Json parse_request(std::string_view text, const Limits& limits) {
   if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
     fail(ErrorCode::bad_json, joined("not JSON: a NUL byte at byte ", std::to_string(nul)));
   }
+  thread_local std::vector<BuildLevel> levels;
   Json request;
-  RequestBuilder builder(request, limits);
+  RequestBuilder builder(request, limits, levels);
   Json::sax_parse(text, &builder);
   if (!request.is_object()) fail(ErrorCode::bad_json, joined("expected a JSON object, got ", described(request)));
   return request;

@@ -18,19 +18,27 @@ enum class Work { brief, long_work };
 
 struct OperationEntry {
   std::string_view name;
-  Operation operation;
+  Operation operation;        // one of the two
+  WrittenOperation written;
   Work work;
 };
 
 constexpr OperationEntry operations[] = {
-    {"server.info", server_info, Work::brief},          {"humanoid.list", humanoid_list, Work::brief},
-    {"humanoid.describe", humanoid_describe, Work::brief}, {"humanoid.load", humanoid_load, Work::long_work},
-    {"humanoid.unload", humanoid_unload, Work::brief},  {"pose.fk", pose_fk, Work::brief},
-    {"ik.solve", ik_solve, Work::brief},                {"gait.sample", gait_sample, Work::long_work},
-    {"motion.sample", motion_sample, Work::long_work},  {"export.bvh", export_bvh, Work::long_work},
-    {"gait.stream", gait_stream, Work::long_work},      {"stream.update", stream_update, Work::long_work},
-    {"stream.stop", stream_stop, Work::brief},          {"gait.report", gait_report, Work::long_work},
-    {"export.gltf", export_gltf, Work::long_work},
+    {"server.info", server_info, nullptr, Work::brief},
+    {"humanoid.list", humanoid_list, nullptr, Work::brief},
+    {"humanoid.describe", humanoid_describe, nullptr, Work::brief},
+    {"humanoid.load", humanoid_load, nullptr, Work::long_work},
+    {"humanoid.unload", humanoid_unload, nullptr, Work::brief},
+    {"pose.fk", nullptr, pose_fk, Work::brief},
+    {"ik.solve", nullptr, ik_solve, Work::brief},
+    {"gait.sample", gait_sample, nullptr, Work::long_work},
+    {"motion.sample", motion_sample, nullptr, Work::long_work},
+    {"export.bvh", export_bvh, nullptr, Work::long_work},
+    {"gait.stream", gait_stream, nullptr, Work::long_work},
+    {"stream.update", stream_update, nullptr, Work::long_work},
+    {"stream.stop", stream_stop, nullptr, Work::brief},
+    {"gait.report", gait_report, nullptr, Work::long_work},
+    {"export.gltf", export_gltf, nullptr, Work::long_work},
 };
 
 // For when not even an error reply can be made, memory being out.
@@ -65,8 +73,6 @@ const OperationEntry& operation_of(const Json& request) {
   fail(ErrorCode::unknown_op, joined("no operation named ", quote(name)));
 }
 
-Json success(Json id, Json result) { return {{"id", std::move(id)}, {"ok", true}, {"result", std::move(result)}}; }
-
 Json failure(Json id, const Fault& fault) {
   Json error = {{"code", code_name(fault.code)}, {"message", fault.message}};
   if (fault.field) error["field"] = *fault.field;
@@ -76,6 +82,23 @@ Json failure(Json id, const Fault& fault) {
 std::string text_of(const Json& reply) {
   // A message may quote a model file, whose bytes need not be UTF-8.
   return reply.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+// {"id":...,"ok":true,"result":...}, the result returned or written by `operation`.
+std::string success(const Json& id, const OperationEntry& operation, const Field& request, Context& context) {
+  constexpr std::size_t usual_reply_bytes = 512;  // an ik.solve's, in one allocation
+  std::string reply;
+  reply.reserve(usual_reply_bytes);
+  reply.append(R"({"id":)");
+  reply.append(text_of(id)).append(R"(,"ok":true,"result":)");
+  if (operation.written) {
+    JsonText result(reply);
+    operation.written(request, context, result);
+  } else {
+    reply.append(text_of(operation.operation(request, context)));
+  }
+  reply.push_back('}');
+  return reply;
 }
 
 }  // namespace
@@ -132,7 +155,7 @@ Answer Service::answer(Request request, StreamHost* streams) {
     try {
       if (read.fault) throw *read.fault;
       Context context{options_, humanoids_, streams};
-      answer.reply = text_of(success(read.id, read.operation->operation(Field(read.request, "$"), context)));
+      answer.reply = success(read.id, *read.operation, Field(read.request, "$"), context);
       answer.outcome = "ok";
     } catch (const Fault& fault) {
       answer.reply = text_of(failure(read.id, fault));

@@ -413,6 +413,49 @@ TEST_CASE("ik.solve reaches a goal made by forward kinematics", "[protocol]") {
   }
 }
 
+TEST_CASE("ik.solve and pose.fk replies carry the library's numbers exactly, whole ones as 1.0", "[protocol]") {
+  Service service;
+  const SharedSkeleton little = little_humanoid();
+  const std::string text = service.handle(
+      R"({"op":"ik.solve","humanoid":"Little","chain":"left_arm","goal":{"kind":"position","position":[0.9,5.0,1.2]},)"
+      R"("swivel":{"mode":"angle","angle":0.1}})");
+  INFO(text);
+  CHECK_THAT(text, Contains(R"("l_wrist":[1.0,0.0,0.0,0.0])"));  // as the rest of the protocol writes numbers
+  const json solution = json::parse(text).at("result").at("solution");
+  const LimbChain chain = LimbChain::build(little, Limb::left_arm).value();
+  LimbGoal goal;
+  goal.position = {0.9, 5.0, 1.2};
+  LimbOptions options;
+  options.swivel.mode = SwivelMode::angle;
+  options.swivel.angle = 0.1;
+  options.report_feasible_arcs = true;
+  Pose pose(*little);
+  const LimbSolution expected = chain.solve(goal, options, pose);
+  const glm::dquat& shoulder = pose.local_rotations[chain.root_joint()];
+  const glm::dquat& elbow = pose.local_rotations[chain.middle_joint()];
+  CHECK(solution.at("rotations").at("l_shoulder") == json({shoulder.w, shoulder.x, shoulder.y, shoulder.z}));
+  CHECK(solution.at("rotations").at("l_elbow") == json({elbow.w, elbow.x, elbow.y, elbow.z}));
+  CHECK(solution.at("residual").get<double>() == expected.residual);
+  CHECK(solution.at("hinge_angle").get<double>() == expected.hinge_angle);
+  CHECK(solution.at("swivel").get<double>() == expected.swivel);
+
+  Pose posing(*little);  // a pose the request carries exactly: a unit quaternion of halves
+  posing.root_translation = {0.1, 0.2, 0.3};
+  posing.local_rotations[chain.root_joint()] = glm::dquat(0.5, 0.5, 0.5, 0.5);
+  WorldPose world(*little);
+  forward_kinematics(*little, posing, world);
+  const json posed = result_of(service, {{"op", "pose.fk"},
+                                         {"humanoid", "Little"},
+                                         {"root", {0.1, 0.2, 0.3}},
+                                         {"rotations", {{"l_shoulder", {0.5, 0.5, 0.5, 0.5}}}}});
+  for (std::size_t j = 0; j < little->joint_count(); ++j) {
+    const glm::dvec3& p = world.positions[j];
+    const glm::dquat& q = world.orientations[j];
+    CHECK(posed.at("positions").at(little->joint_names()[j]) == json({p.x, p.y, p.z}));
+    CHECK(posed.at("orientations").at(little->joint_names()[j]) == json({q.w, q.x, q.y, q.z}));
+  }
+}
+
 TEST_CASE("ik.solve answers an unreachable goal with reached false", "[protocol]") {
   Service service;
   const json result = result_of(service, {{"op", "ik.solve"},
