@@ -63,7 +63,7 @@ struct StreamState {
   std::unique_ptr<protocol::WalkStream> stream;
   std::size_t charged_bytes = 0;  // of the server's memory budget
   std::uint64_t next_frame;
-  Clock::time_point first_due;  // when the first frame was due: when the stream's ticks began
+  Clock::time_point first_due;  // when the first frame was sent: frame k is due (k - first) / fps later
   std::string pending;          // the newest frame, waiting for the writer while `queued`
   std::string writing;          // the frame being written; the two swap, so frames allocate nothing
   bool queued = false;
@@ -329,7 +329,8 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   }
 
   // Sends the stream's frames at their times until it ends. A tick later than a whole frame skips
-  // to the frame now due: a stream keeps to the clock, and what it skips counts as dropped.
+  // to the frame now due: a stream keeps to the clock, which begins at its first frame, and what it
+  // skips counts as dropped.
   awaitable<void> tick(std::shared_ptr<StreamState> stream) {
     const protocol::StreamTiming& timing = stream->stream->timing();
     co_await asio::post(executor_, asio::use_awaitable);  // co_spawn ran this inline: let the reply be made first
@@ -352,18 +353,26 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
         co_return;
       }
       const auto now = Clock::now();
-      if (now - due > late_tick) state_->metrics.late_tick();
-      auto overdue = static_cast<std::uint64_t>(std::chrono::duration<double>(now - due).count() * timing.fps);
-      if (timing.end_frame) overdue = std::min(overdue, *timing.end_frame - 1 - stream->next_frame);
-      if (overdue > 0) {
-        stream->next_frame += overdue;
-        stream->dropped += overdue;
-        state_->metrics.frames_dropped(overdue);
+      if (stream->next_frame == timing.first_frame) {
+        stream->first_due = now;  // the clock begins at the first frame, so it is never skipped
+      } else {
+        skip_overdue(*stream, now - due);
       }
       push_frame(*stream);
       ++stream->next_frame;
       if (close_if_behind(now)) co_return;
     }
+  }
+
+  void skip_overdue(StreamState& stream, Clock::duration late) {
+    const protocol::StreamTiming& timing = stream.stream->timing();
+    if (late > late_tick) state_->metrics.late_tick();
+    auto overdue = static_cast<std::uint64_t>(std::chrono::duration<double>(late).count() * timing.fps);
+    if (timing.end_frame) overdue = std::min(overdue, *timing.end_frame - 1 - stream.next_frame);
+    if (overdue == 0) return;
+    stream.next_frame += overdue;
+    stream.dropped += overdue;
+    state_->metrics.frames_dropped(overdue);
   }
 
   // A connection with streams whose output has not been idle for slow_reader_seconds is closed.

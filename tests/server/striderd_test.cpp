@@ -494,6 +494,7 @@ TEST_CASE("a slow reader loses stale frames and is closed, in bounded memory, wh
   small["frames"] = 60;
   REQUIRE(steady.call(small)["ok"] == true);
   json message = steady.read();
+  CHECK(message["seq"] == 0);  // however busy the server, a stream's clock begins at its first frame
   for (std::uint64_t next_seq = 0; message["event"] == "frame"; message = steady.read()) {
     CHECK(message["seq"].get<std::uint64_t>() >= next_seq);  // in order; a late tick may skip one
     next_seq = message["seq"].get<std::uint64_t>() + 1;
