@@ -18,10 +18,15 @@ target_link_libraries(strider_warnings INTERFACE strider::sanitizers)
 add_library(strider::warnings ALIAS strider_warnings)
 
 # A fuzzer is guided by the coverage of the code it calls, so every library is instrumented: the one
-# place where flags are global.
+# place where flags are global. nlohmann-json's own code is left out (fuzz/coverage-ignorelist.txt):
+# its comparisons cost a campaign a third of its time and guide it through JSON's syntax, not ours.
+# Without AddressSanitizer (STRIDER_FUZZ_SANITIZERS=undefined) a target runs several times faster,
+# for long campaigns; the corpus they grow is replayed under it.
+set(STRIDER_FUZZ_SANITIZERS "address,undefined" CACHE STRING "The sanitizers of the fuzz build: address,undefined or undefined")
 if(STRIDER_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,${STRIDER_FUZZ_SANITIZERS} -fno-sanitize-recover=undefined
+                      -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/fuzz/coverage-ignorelist.txt)
+  add_link_options(-fsanitize=${STRIDER_FUZZ_SANITIZERS})
 endif()
 
 find_package(glm REQUIRED)

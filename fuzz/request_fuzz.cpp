@@ -1,7 +1,7 @@
-// Requests to the protocol's Service, one a line as on TCP, answered in turn by a fresh service
-// with a connection's stream host, whose streams write a frame after each request. Every reply must
-// be one JSON object with "id" and a boolean "ok", and none an "internal" fault of the service; every
-// JSON frame must be JSON, every binary frame start with STRF.
+// Requests to the protocol's Service, one a line as on TCP (the first max_requests of them),
+// answered in turn by a fresh service with a connection's stream host, whose streams write a frame
+// after each request. Every reply must be one JSON object with "id" and a boolean "ok", and none an
+// "internal" fault of the service; every JSON frame must be JSON, every binary frame start with STRF.
 //
 // The limits are small so that one input stays cheap; the token is PROTOCOL.md's examples'; the
 // models directory is a copy of the repository's models and test humanoids (fuzz/CMakeLists.txt).
@@ -25,6 +25,11 @@ namespace {
 
 using namespace strider::protocol;
 using Json = nlohmann::json;
+
+// The requests of one input that are answered, the rest ignored: enough for any sequence the
+// service's state can tell apart (load, stream, update, stop), few enough that a campaign of 10^7
+// inputs is hours, not days.
+constexpr int max_requests = 8;
 
 ServiceOptions small_service() {
   ServiceOptions options;
@@ -93,14 +98,62 @@ class Connection final : public StreamHost {
   std::string frame_;
 };
 
-void check_reply(const Answer& answer) {
-  Json reply;
-  try {
-    reply = Json::parse(answer.reply);
-  } catch (const Json::parse_error& error) {
-    strider::fuzz::finding(std::string("a reply is not JSON: ") + error.what(), answer.reply);
+// What a reply's top level holds, read without building it: an object with "id" and a boolean "ok".
+class ReplyShape final : public Json::json_sax_t {
+ public:
+  bool object = false;
+  bool id = false;
+  bool boolean_ok = false;
+
+  bool null() override { return value(false); }
+  bool boolean(bool /*value*/) override { return value(true); }
+  bool number_integer(std::int64_t /*value*/) override { return value(false); }
+  bool number_unsigned(std::uint64_t /*value*/) override { return value(false); }
+  bool number_float(double /*value*/, const std::string& /*text*/) override { return value(false); }
+  bool string(std::string& /*value*/) override { return value(false); }
+  bool binary(Json::binary_t& /*value*/) override { return value(false); }
+  bool start_object(std::size_t /*size*/) override { return open(true); }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t /*size*/) override { return open(false); }
+  bool end_array() override { return close(); }
+  bool key(std::string& name) override {
+    if (depth_ == 1) key_ = name == "id" ? Key::id : name == "ok" ? Key::ok : Key::other;
+    return true;
   }
-  if (!reply.is_object() || !reply.contains("id") || !reply.contains("ok") || !reply["ok"].is_boolean()) {
+  bool parse_error(std::size_t /*position*/, const std::string& /*token*/, const nlohmann::detail::exception& /*error*/) override {
+    return false;
+  }
+
+ private:
+  enum class Key { other, id, ok };
+
+  bool value(bool is_boolean) {
+    if (depth_ == 1) take(is_boolean);
+    return true;
+  }
+  bool open(bool is_object) {
+    if (depth_ == 0) object = is_object;
+    if (depth_ == 1) take(false);
+    ++depth_;
+    return true;
+  }
+  bool close() {
+    --depth_;
+    return true;
+  }
+  void take(bool is_boolean) {
+    id = id || key_ == Key::id;
+    if (key_ == Key::ok) boolean_ok = is_boolean;
+  }
+
+  int depth_ = 0;
+  Key key_ = Key::other;
+};
+
+void check_reply(const Answer& answer) {
+  ReplyShape shape;
+  if (!Json::sax_parse(answer.reply, &shape)) strider::fuzz::finding("a reply is not JSON", answer.reply);
+  if (!shape.object || !shape.id || !shape.boolean_ok) {
     strider::fuzz::finding("a reply is not an object with \"id\" and a boolean \"ok\"", answer.reply);
   }
   if (answer.outcome == "internal") strider::fuzz::finding("a request fails inside the service", answer.reply);
@@ -113,7 +166,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Service service(options);
   Connection connection;
   std::string_view requests(reinterpret_cast<const char*>(data), size);
-  while (!requests.empty()) {
+  for (int answered = 0; !requests.empty() && answered < max_requests; ++answered) {
     const std::size_t end = std::min(requests.find('\n'), requests.size());
     check_reply(service.answer(requests.substr(0, end), &connection));
     connection.tick();
