@@ -201,21 +201,18 @@ void pose_fk(const Field& request, Context& context, JsonText& result) {
   motion::WorldPose world(*skeleton);
   motion::forward_kinematics(*skeleton, pose, world);
   const auto names = skeleton->joint_names();
+  const auto by_joint = [&](std::string_view key, auto write_value) {
+    result.key(key);
+    result.begin_object();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      result.key(names[i]);
+      write_value(i);
+    }
+    result.end_object();
+  };
   result.begin_object();
-  result.key("positions");
-  result.begin_object();
-  for (std::size_t i = 0; i < skeleton->joint_count(); ++i) {
-    result.key(names[i]);
-    result.vector(world.positions[i]);
-  }
-  result.end_object();
-  result.key("orientations");
-  result.begin_object();
-  for (std::size_t i = 0; i < skeleton->joint_count(); ++i) {
-    result.key(names[i]);
-    result.rotation(world.orientations[i]);
-  }
-  result.end_object();
+  by_joint("positions", [&](std::size_t i) { result.vector(world.positions[i]); });
+  by_joint("orientations", [&](std::size_t i) { result.rotation(world.orientations[i]); });
   result.end_object();
 }
 
