@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <thread>
+#include <string_view>
 #include <utility>
 
 #include "binary_frames.h"
@@ -154,17 +155,48 @@ Frame decode_frame(const std::string& message, bool binary, FrameDecoding decodi
   return FrameDecoder().decode(message, binary, decoding);
 }
 
-Client::Client(Endpoint endpoint) : endpoint_(std::move(endpoint)), connection_(Connection::open(endpoint_)) {}
+namespace {
+
+// Whether a request only reads what the server holds, so that sending it twice is as sending it once.
+bool only_reads(std::string_view op) {
+  return op != "humanoid.load" && op != "humanoid.unload" && op != "gait.stream" && !op.starts_with("stream.");
+}
+
+void back_off(int attempt) { std::this_thread::sleep_for(std::chrono::milliseconds(20 * std::min(attempt, 10))); }
+
+}  // namespace
+
+Client::Client(Endpoint endpoint, int reconnect_attempts)
+    : endpoint_(std::move(endpoint)), reconnect_attempts_(reconnect_attempts), connection_(Connection::open(endpoint_)) {}
 Client::~Client() = default;
 Client::Client(Client&&) noexcept = default;
 Client& Client::operator=(Client&&) noexcept = default;
 
 Json Client::call(const std::string& op, Json fields) {
+  if (op == "gait.stream") started_streams_ = true;
+  for (int attempt = 1;; ++attempt) {
+    try {
+      if (attempt > 1) reconnect();
+      return call_once(op, fields);
+    } catch (const ConnectionError&) {
+      if (started_streams_ || !only_reads(op) || attempt > reconnect_attempts_) throw;
+      back_off(attempt);
+    }
+  }
+}
+
+Json Client::call_once(const std::string& op, Json fields) {
   const std::uint64_t id = next_id_++;
   fields["id"] = id;
   fields["op"] = op;
   connection_->send(fields.dump());
   return read_reply(id);
+}
+
+void Client::reconnect() {
+  connection_ = Connection::open(endpoint_);
+  early_.clear();
+  ++reconnects_;
 }
 
 Json Client::read_reply(std::uint64_t id) {
@@ -319,7 +351,7 @@ std::optional<Frame> Stream::next() {
       throw ConnectionError("stream closed: " + closed.value("reason", std::string("?")));  // shutdown, slow_reader
     } catch (const ConnectionError&) {
       for (int attempt = 1;; ++attempt) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(20 * std::min(attempt, 10)));
+        back_off(attempt);
         try {
           start();
           ++reconnects_;

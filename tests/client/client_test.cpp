@@ -295,3 +295,26 @@ TEST_CASE("a stream resumes across a server restart with no gap and no duplicate
   }
   CHECK(resumed.back().characters[1].root[2] < unbroken.at(89).characters[1].root[2] - 0.1);  // slower, as updated
 }
+
+TEST_CASE("a client sends a request that only reads again after a server restart, and no other", "[client]") {
+  const unsigned short port = free_port();
+  const std::vector<std::string> on_port = {"--port", std::to_string(port), "--http-port", "0"};
+  const Endpoint endpoint{"127.0.0.1", port, Transport::tcp};
+  auto server = std::make_unique<Daemon>(on_port);
+  Client reader(endpoint);
+  Client loader(endpoint);
+  Client streamer(endpoint);
+  CHECK(reader.info().protocol == 1);
+  CHECK(loader.info().protocol == 1);
+  streamer.call("gait.stream", {{"fps", 10}, {"frames", 1}, {"characters", walkers(1)}});
+  CHECK(server->stop() == 0);
+  server = std::make_unique<Daemon>(on_port);
+
+  CHECK(reader.humanoids().size() == 1);  // on a new connection, from the new server
+  CHECK(reader.reconnects() == 1);
+  const std::string stick = "<Humanoid><name>Stick</name><Joint name=\"HumanoidRoot\" center=\"0 1 0\"/></Humanoid>";
+  CHECK_THROWS_AS(loader.load_humanoid("Stick", stick), ConnectionError);  // it may have been loaded: not sent twice
+  CHECK_THROWS_AS(streamer.info(), ConnectionError);  // a new connection would not have its streams
+  CHECK(loader.reconnects() == 0);
+  CHECK(streamer.reconnects() == 0);
+}

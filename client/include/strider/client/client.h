@@ -122,9 +122,14 @@ class FrameDecoder {
 
 class Connection;  // the transport
 
+// One connection and its requests, one at a time. A request that only reads (every operation but
+// humanoid.load, humanoid.unload, gait.stream and stream.*) on a connection that has started no
+// stream survives the connection: when it breaks (its server restarting, or behind a load balancer,
+// gone) the client connects again and sends the request again, up to `reconnect_attempts` times
+// (backing off from 20 ms to 200 ms), before it throws ConnectionError.
 class Client {
  public:
-  explicit Client(Endpoint endpoint);  // connects, or throws ConnectionError
+  explicit Client(Endpoint endpoint, int reconnect_attempts = 50);  // connects, or throws ConnectionError
   ~Client();
   Client(Client&&) noexcept;
   Client& operator=(Client&&) noexcept;
@@ -133,6 +138,7 @@ class Client {
   // ServerError. Frames and events of this connection's streams that come first are kept for
   // next_frame().
   Json call(const std::string& op, Json fields = Json::object());
+  std::size_t reconnects() const { return reconnects_; }
 
   ServerInfo info();
   std::vector<HumanoidSummary> humanoids();
@@ -155,10 +161,15 @@ class Client {
   std::optional<Frame> next_frame(Json* closed = nullptr, FrameDecoding decoding = FrameDecoding::poses);
 
  private:
+  Json call_once(const std::string& op, Json fields);
   Json read_reply(std::uint64_t id);
+  void reconnect();
 
   Endpoint endpoint_;
+  int reconnect_attempts_;
   std::unique_ptr<Connection> connection_;
+  bool started_streams_ = false;  // its streams would not survive a new connection
+  std::size_t reconnects_ = 0;
   std::uint64_t next_id_ = 1;
   std::deque<std::pair<bool, std::string>> early_;  // frames and events read while waiting for a reply
   FrameDecoder decoder_;
