@@ -17,6 +17,7 @@ if [[ ${1:-} == --tests ]]; then
     python3-websockets  # the Python client example and its test
     chromium fonts-liberation  # the web viewer's test drives it headless
     ccache  # the test command's builds and the image's share their objects (scripts/build.sh)
+    nginx-light  # replicas behind nginx (tests/client/replicas_test.cpp)
   )
 fi
 

@@ -120,6 +120,15 @@ target_compile_definitions(client_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd
 add_dependencies(client_tests striderd)
 catch_discover_tests(client_tests PROPERTIES LABELS threads)
 
+# Replicas behind Debian's nginx (scripts/install-deps.sh --tests), with docker/nginx.conf.
+find_program(NGINX nginx PATHS /usr/sbin REQUIRED)
+add_executable(replicas_tests client/replicas_test.cpp)
+target_link_libraries(replicas_tests PRIVATE strider_test_main strider::client Boost::headers Threads::Threads strider::warnings)
+target_compile_definitions(replicas_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>" NGINX="${NGINX}"
+                                                  NGINX_CONF="${PROJECT_SOURCE_DIR}/docker/nginx.conf")
+add_dependencies(replicas_tests striderd)
+catch_discover_tests(replicas_tests PROPERTIES LABELS threads)
+
 # A user's project built against the installed package (find_package(strider), strider::client).
 add_test(NAME client_package_builds_a_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client/consumer_test.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:striderd>)
@@ -163,6 +172,21 @@ add_test(NAME web_viewer_walks_in_chromium
 # Software WebGL takes a core or more for seconds: run alone, so the others' streams keep their ticks.
 set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/web/node_modules"
                                                              RUN_SERIAL TRUE LABELS threads)
+
+# The Kubernetes manifests of deploy/k8s/ against the Kubernetes API's schemas (kubernetes-models,
+# pinned by tests/deploy/package-lock.json).
+set(deploy_dir ${CMAKE_CURRENT_BINARY_DIR}/deploy)
+set(deploy_stamp ${deploy_dir}/node_modules/.package-lock.json)
+add_custom_command(OUTPUT ${deploy_stamp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${deploy_dir}
+  COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${deploy_dir}
+  COMMAND ${NPM} ci --prefix ${deploy_dir} --no-audit --no-fund --loglevel=error
+  DEPENDS deploy/package.json deploy/package-lock.json
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/deploy
+  COMMENT "npm ci: kubernetes-models for the manifests' test")
+add_custom_target(deploy_test_packages ALL DEPENDS ${deploy_stamp})
+add_test(NAME k8s_manifests_valid COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/deploy/k8s_manifests_valid.cjs ${PROJECT_SOURCE_DIR})
+set_tests_properties(k8s_manifests_valid PROPERTIES ENVIRONMENT "NODE_PATH=${deploy_dir}/node_modules")
 
 # strider's exports read back by other tools under Node: Khronos's glTF validator and three.js's
 # loaders (pinned by tests/interchange/package-lock.json). Each script of interchange_scripts is a

@@ -247,6 +247,29 @@ TEST_CASE("striderd loads the models directory and loads files only from it", "[
   std::filesystem::remove_all(directory);
 }
 
+// As Kubernetes mounts a ConfigMap (deploy/k8s/deployment.yaml): each file a link into a
+// timestamped directory, reached through the link ..data, which a new version of the map swaps.
+TEST_CASE("striderd loads a models directory laid out as a Kubernetes ConfigMap volume", "[server]") {
+  const std::filesystem::path directory = std::filesystem::temp_directory_path() / "striderd_test_configmap_models";
+  std::filesystem::remove_all(directory);
+  const std::filesystem::path version = directory / "..2026_12_18_09_00_00.123456789";
+  std::filesystem::create_directories(version);
+  {
+    std::ofstream file(version / "stick.xml");
+    file << stick_xml << "\n";
+  }
+  std::filesystem::create_directory_symlink(version.filename(), directory / "..data");
+  std::filesystem::create_symlink(std::filesystem::path("..data") / "stick.xml", directory / "stick.xml");
+  Daemon daemon({"--models", directory.string()});
+  TcpClient tcp(daemon.tcp_port());
+  const json list = tcp.call({{"op", "humanoid.list"}});
+  REQUIRE(list["ok"] == true);
+  CHECK(list["result"]["humanoids"].size() == 2);  // the embedded Little and Stick, once
+  CHECK(tcp.call({{"op", "humanoid.describe"}, {"humanoid", "Stick"}})["result"]["height"] == Approx(0.7));
+  CHECK(tcp.call({{"op", "humanoid.load"}, {"name", "Stick2"}, {"file", "stick.xml"}})["ok"] == true);
+  std::filesystem::remove_all(directory);
+}
+
 TEST_CASE("striderd serves the web root's files at /, read at start, and nothing outside it", "[server]") {
   const std::filesystem::path directory = std::filesystem::temp_directory_path() / "striderd_test_web";
   std::filesystem::remove_all(directory);
