@@ -125,7 +125,8 @@ find_program(NGINX nginx PATHS /usr/sbin REQUIRED)
 add_executable(replicas_tests client/replicas_test.cpp)
 target_link_libraries(replicas_tests PRIVATE strider_test_main strider::client Boost::headers Threads::Threads strider::warnings)
 target_compile_definitions(replicas_tests PRIVATE STRIDERD="$<TARGET_FILE:striderd>" NGINX="${NGINX}"
-                                                  NGINX_CONF="${PROJECT_SOURCE_DIR}/docker/nginx.conf")
+                                                  NGINX_CONF="${PROJECT_SOURCE_DIR}/docker/nginx.conf"
+                                                  LITTLE_XML="${PROJECT_SOURCE_DIR}/models/little.xml")
 add_dependencies(replicas_tests striderd)
 catch_discover_tests(replicas_tests PROPERTIES LABELS threads)
 

@@ -256,13 +256,19 @@ ServerInfo Client::info() {
           result.at("humanoids").get<std::vector<std::string>>()};
 }
 
+namespace {
+
+HumanoidSummary summary_of(const Json& summary) {
+  return {summary.at("name").get<std::string>(), summary.at("joints").get<std::size_t>(), summary.at("height").get<double>(),
+          summary.at("identity").get<std::string>()};
+}
+
+}  // namespace
+
 std::vector<HumanoidSummary> Client::humanoids() {
   std::vector<HumanoidSummary> list;
   const Json result = call("humanoid.list");
-  for (const Json& humanoid : result.at("humanoids")) {
-    list.push_back({humanoid.at("name").get<std::string>(), humanoid.at("joints").get<std::size_t>(),
-                    humanoid.at("height").get<double>()});
-  }
+  for (const Json& humanoid : result.at("humanoids")) list.push_back(summary_of(humanoid));
   return list;
 }
 
@@ -271,8 +277,7 @@ Json Client::describe(const std::string& humanoid) { return call("humanoid.descr
 HumanoidSummary Client::load_humanoid(const std::string& name, const std::string& xml, Json fields) {
   fields["name"] = name;
   if (!fields.contains("file")) fields["xml"] = xml;
-  const Json result = call("humanoid.load", std::move(fields));
-  return {result.at("name").get<std::string>(), result.at("joints").get<std::size_t>(), result.at("height").get<double>()};
+  return summary_of(call("humanoid.load", std::move(fields)));
 }
 
 void Client::unload_humanoid(const std::string& name, const std::optional<std::string>& token) {
@@ -315,8 +320,12 @@ Json Client::sample_gait(Json fields) { return call("gait.sample", std::move(fie
 Json Client::sample_motion(Json fields) { return call("motion.sample", std::move(fields)); }
 std::string Client::export_bvh(Json fields) { return call("export.bvh", std::move(fields)).at("bvh").get<std::string>(); }
 
-Stream::Stream(Endpoint endpoint, Json request, int reconnect_attempts, FrameDecoding decoding)
-    : endpoint_(std::move(endpoint)), request_(std::move(request)), reconnect_attempts_(reconnect_attempts), decoding_(decoding) {
+Stream::Stream(Endpoint endpoint, Json request, int reconnect_attempts, FrameDecoding decoding, Json humanoids)
+    : endpoint_(std::move(endpoint)),
+      request_(std::move(request)),
+      humanoids_(std::move(humanoids)),
+      reconnect_attempts_(reconnect_attempts),
+      decoding_(decoding) {
   next_frame_ = request_.value("start_frame", std::uint64_t{0});
   if (request_.contains("frames")) end_frame_ = next_frame_ + request_.at("frames").get<std::uint64_t>();
   start();
@@ -325,11 +334,37 @@ Stream::Stream(Endpoint endpoint, Json request, int reconnect_attempts, FrameDec
 // (Re)starts the stream at next_frame_ on a new connection.
 void Stream::start() {
   client_.emplace(endpoint_);
+  if (!humanoids_.empty()) provide_humanoids();
   Json fields = request_;
   fields["start_frame"] = next_frame_;
   if (end_frame_) fields["frames"] = *end_frame_ - next_frame_;
   started_ = client_->call("gait.stream", std::move(fields));
   id_ = started_.at("stream").get<std::uint32_t>();
+}
+
+// The stream's own humanoids on this connection's server: loaded where missing, each the one the
+// stream began with.
+void Stream::provide_humanoids() {
+  std::map<std::string, std::string> held;
+  for (const HumanoidSummary& humanoid : client_->humanoids()) held[humanoid.name] = humanoid.identity;
+  for (const auto& [name, load] : humanoids_.items()) {
+    if (!held.contains(name)) {
+      Json fields = load;
+      fields["name"] = name;
+      try {
+        held[name] = summary_of(client_->call("humanoid.load", std::move(fields))).identity;
+      } catch (const ServerError& error) {
+        if (error.field() != "$.name") throw;  // else loaded meanwhile, by another client
+        for (const HumanoidSummary& humanoid : client_->humanoids()) held[humanoid.name] = humanoid.identity;
+      }
+    }
+    const auto found = held.find(name);
+    if (found == held.end()) throw ConnectionError("the server lost the humanoid \"" + name + "\" as it was loaded");
+    const auto [began, first] = identities_.try_emplace(name, found->second);
+    if (!first && began->second != found->second) {
+      throw ConnectionError("the server's humanoid \"" + name + "\" is not the one the stream began with");
+    }
+  }
 }
 
 std::optional<Frame> Stream::next() {

@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "fault.h"
@@ -49,8 +53,60 @@ Json limits_json(const Limits& limits) {
           {"header_timeout_seconds", limits.header_timeout_seconds}};
 }
 
+// FNV-1a, 64 bits, over a humanoid's content byte by byte.
+class ContentHash {
+ public:
+  void bytes(const void* data, std::size_t size) {
+    for (const auto byte : std::span(static_cast<const unsigned char*>(data), size)) {
+      hash_ = (hash_ ^ byte) * 0x100000001b3u;
+    }
+  }
+  void text(std::string_view text) {
+    bytes(text.data(), text.size());
+    bytes("", 1);  // the end of the text, so that "ab","c" and "a","bc" differ
+  }
+  template <class Value>
+  void value(const Value& value) {
+    bytes(&value, sizeof value);
+  }
+  std::string hex() const {
+    char digits[17];
+    std::snprintf(digits, sizeof digits, "%016llx", static_cast<unsigned long long>(hash_));
+    return digits;
+  }
+
+ private:
+  std::uint64_t hash_ = 0xcbf29ce484222325u;
+};
+
+// What makes a humanoid move as it does: its joints (names, parents, rest centres, limits) and
+// sites. The same file loaded on any server of this version has the same identity.
+std::string identity_of(const Skeleton& skeleton) {
+  ContentHash hash;
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    hash.text(skeleton.joint_names()[i]);
+    hash.value(skeleton.parents()[i]);
+    const glm::dvec3& centre = skeleton.rest_centres()[i];
+    for (int axis = 0; axis < 3; ++axis) hash.value(centre[axis]);
+    for (const auto& range : skeleton.limits()[i].per_axis) {
+      hash.value(range.has_value());
+      if (range) {
+        hash.value(range->lower);
+        hash.value(range->upper);
+      }
+    }
+  }
+  for (const motion::Site& site : skeleton.sites()) {
+    hash.text(site.name);
+    hash.value(site.joint);
+    for (int axis = 0; axis < 3; ++axis) hash.value(site.offset_local[axis]);
+  }
+  return hash.hex();
+}
+
 Json summary_of(const std::string& name, const Skeleton& skeleton) {
-  return {{"name", name}, {"joints", skeleton.joint_count()}, {"height", skeleton.body_height()}};
+  return {{"name", name}, {"joints", skeleton.joint_count()}, {"height", skeleton.body_height()},
+          {"identity", identity_of(skeleton)}};
 }
 
 Json axis_limits_json(const motion::JointLimits& limits) {
@@ -314,6 +370,7 @@ Json humanoid_describe(const Field& request, Context& context) {
   const Object fields = operation_fields(request, {"humanoid"});
   const SharedSkeleton skeleton = humanoid_of(fields, context.humanoids);
   return {{"name", fields.required("humanoid").string()},
+          {"identity", identity_of(*skeleton)},
           {"author", skeleton->author()},
           {"height", skeleton->body_height()},
           {"centre", json_of(skeleton->centre())},

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <string>
@@ -96,9 +97,9 @@ std::size_t streaming_replica(const std::vector<std::unique_ptr<Daemon>>& replic
 }
 
 // The frames of an unbroken stream of `request`, straight from a replica.
-std::map<std::uint64_t, Frame> unbroken_frames(const Daemon& replica, const Json& request) {
+std::map<std::uint64_t, Frame> unbroken_frames(const Daemon& replica, const Json& request, const Json& humanoids = Json::object()) {
   std::map<std::uint64_t, Frame> frames;
-  Stream direct(Endpoint{"127.0.0.1", replica.http_port(), Transport::websocket}, request);
+  Stream direct(Endpoint{"127.0.0.1", replica.http_port(), Transport::websocket}, request, 50, FrameDecoding::poses, humanoids);
   while (auto frame = direct.next()) frames[frame->seq] = *frame;
   return frames;
 }
@@ -145,6 +146,37 @@ TEST_CASE("a stream through nginx resumes on another replica when its replica is
   CHECK(streaming_replica(replicas, lost) != lost);
   while (auto frame = stream.next()) seen.push_back(*frame);
 
+  CHECK(stream.reconnects() == 1);
+  check_unbroken(seen, unbroken);
+}
+
+TEST_CASE("a stream of an uploaded humanoid resumes on a replica that lacked it, which it loads there", "[client][replicas]") {
+  std::vector<std::unique_ptr<Daemon>> replicas;
+  for (int i = 0; i < 3; ++i) replicas.push_back(std::make_unique<Daemon>());
+  const Nginx nginx(replicas);
+  std::ifstream file(LITTLE_XML);
+  const std::string little((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  // The Little's file, in its own frame, under a name no replica has: humanoid.load's fields.
+  const Json humanoids = {{"Uploaded", {{"xml", little}, {"frame", {{"up", "-z"}, {"forward", "+x"}}}}}};
+  Json characters = crowd(2);
+  for (Json& character : characters) character["humanoid"] = "Uploaded";
+  const Json request = {{"fps", 20}, {"frames", 40}, {"encoding", "binary"}, {"characters", characters}};
+  const Daemon elsewhere;
+  const auto unbroken = unbroken_frames(elsewhere, request, humanoids);
+
+  Stream stream(Endpoint{"127.0.0.1", nginx.port(), Transport::websocket}, request, 50, FrameDecoding::poses, humanoids);
+  std::vector<Frame> seen;
+  for (int i = 0; i < 10; ++i) seen.push_back(*stream.next());
+  const std::size_t lost = streaming_replica(replicas);
+  kill(replicas[lost]->pid(), SIGKILL);
+  while (stream.reconnects() == 0 || seen.size() < 15) seen.push_back(*stream.next());
+  const std::size_t resumed = streaming_replica(replicas, lost);
+  Client check(Endpoint{"127.0.0.1", replicas[resumed]->tcp_port(), Transport::tcp});
+  const auto held = check.humanoids();
+  REQUIRE(held.size() == 2);  // the Little, and the stream's humanoid it loaded there
+  CHECK(held[1].name == "Uploaded");
+  CHECK(held[1].identity == held[0].identity);  // the same model as the embedded Little
+  while (auto frame = stream.next()) seen.push_back(*frame);
   CHECK(stream.reconnects() == 1);
   check_unbroken(seen, unbroken);
 }

@@ -59,7 +59,8 @@ struct ServerInfo {
 struct HumanoidSummary {
   std::string name;
   std::size_t joints = 0;
-  double height = 0.0;  // model units
+  double height = 0.0;   // model units
+  std::string identity;  // a hash of its content: the same model on any server (PROTOCOL.md)
 };
 
 struct IkSolution {
@@ -178,10 +179,18 @@ class Client {
 // A stream that survives its connection: on a broken connection it reconnects and starts the
 // stream again at the frame after the last one it gave, with the gait changes made so far, so the
 // caller sees no gap and no duplicate (frames are a function of the request and the frame number).
+//
+// Humanoids its characters use that a server may not hold (uploaded with humanoid.load, which
+// lives on one server only) go in `humanoids`: an object of name -> humanoid.load's fields for it
+// ("xml", "bvh" or "file", "frame", "token"). Before each start the stream loads those the server
+// lacks, and holds every one to the identity it had where the stream began: a server holding
+// another humanoid of the name is passed over as a broken connection is (behind a load balancer,
+// the next try may reach another replica).
 class Stream {
  public:
   // `request` holds gait.stream's fields ("characters", "fps", "encoding", ...).
-  Stream(Endpoint endpoint, Json request, int reconnect_attempts = 50, FrameDecoding decoding = FrameDecoding::poses);
+  Stream(Endpoint endpoint, Json request, int reconnect_attempts = 50, FrameDecoding decoding = FrameDecoding::poses,
+         Json humanoids = Json::object());
 
   // The next frame; nothing once the stream has finished (its `frames` sent) or was stopped.
   std::optional<Frame> next();
@@ -195,9 +204,12 @@ class Stream {
 
  private:
   void start();
+  void provide_humanoids();
 
   Endpoint endpoint_;
   Json request_;
+  Json humanoids_;                                    // name -> humanoid.load's fields
+  std::map<std::string, std::string> identities_;  // name -> identity where the stream began
   int reconnect_attempts_;
   FrameDecoding decoding_;
   std::optional<Client> client_;
