@@ -585,6 +585,7 @@ Result<GaitAnalysis, std::string> analyse_walk(const Walk& walk, double from, do
   const Skeleton& skeleton = walk.skeleton();
   auto body = body_of(skeleton);
   if (!body) return body.error();
+  fps = std::min(fps, max_samples_per_cycle / walk.gait().cycle_time);
   const auto count = static_cast<std::size_t>(std::ceil(3.2 * walk.gait().cycle_time * fps));
   Recorder recorder(skeleton, body.value(), 1.0 / fps, count);
   Pose pose(skeleton);

@@ -54,6 +54,20 @@ TEST_CASE("a walk that stops has no cycle to analyse", "[analysis]") {
   CHECK(analysis.error().rfind("the walk has fewer than two left heel strikes in", 0) == 0);
 }
 
+TEST_CASE("a slow walk is sampled at most max_samples_per_cycle times a cycle", "[analysis]") {
+  const SharedSkeleton little = little_humanoid();
+  GaitParameters parameters;
+  parameters.step_frequency = 40.0;  // a 3 s cycle: 1200 Hz would sample it 3,600 times
+  const ResolvedGait gait = resolve_gait(parameters, little->body_height()).value();
+  const Walk walk = Walk::build(little, gait).value();
+  const GaitAnalysis analysis = analyse_walk(walk).value();
+  const GaitAnalysis capped = analyse_walk(walk, 0.0, max_samples_per_cycle / gait.cycle_time).value();
+  CHECK(analysis.cadence == capped.cadence);
+  CHECK(analysis.double_support == capped.double_support);
+  CHECK(analysis.legs[0].knee == capped.legs[0].knee);
+  CHECK(analysis.cadence == Approx(40.0).epsilon(0.002));
+}
+
 TEST_CASE("the analysis measures the walk's own cadence, step length and double support", "[analysis]") {
   const SharedSkeleton little = little_humanoid();
   GaitParameters parameters;

@@ -92,10 +92,14 @@ struct GaitAnalysis {
   std::array<FootState, cycle_samples> feet[2]{};  // over the left foot's cycle
 };
 
-// Samples `walk` at `fps` from `from` (s) for a little over three cycles and measures one whole cycle
-// from its first left heel strike (a foot's first frame on the ground after a frame off it), with
-// the contacts the walk reports. Errors: fewer than two left heel strikes in that time (a walk that
-// stops), feet that never leave the ground.
+// The most samples analyse_walk takes of a cycle: a slow walk (a long cycle) costs no more than a
+// brisk one. The normal gait's cycle (1.1 s) is sampled at the full 1200 Hz.
+inline constexpr double max_samples_per_cycle = 1400.0;
+
+// Samples `walk` at `fps` (at most max_samples_per_cycle a cycle) from `from` (s) for a little over
+// three cycles and measures one whole cycle from its first left heel strike (a foot's first frame
+// on the ground after a frame off it), with the contacts the walk reports. Errors: fewer than two
+// left heel strikes in that time (a walk that stops), feet that never leave the ground.
 Result<GaitAnalysis, std::string> analyse_walk(const Walk& walk, double from = 0.0, double fps = 1200.0,
                                                const NormativeGait& normal = normal_gait());
 
