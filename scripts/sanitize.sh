@@ -28,7 +28,7 @@ case $mode in
     # -O1: ThreadSanitizer slows programs most, and costs the compiler least.
     optimize="-O1 -g1"
     # Only the programs that the `threads` tests run, and all that `cmake --install` installs.
-    targets=(protocol_tests striderd_tests client_tests striderd strider strider-load strider_client
+    targets=(protocol_tests striderd_tests client_tests replicas_tests striderd strider strider-load strider_client
              pose_request game_server strider_viewer viewer_test_browser_driver)
     ctest_args=(-L '^threads$')
     ;;
