@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# docker/build.sh: builds the strider image (docker/Dockerfile) with podman and checks it runs:
+# /livez, /readyz, the viewer at /, one ik.solve over TCP, and a clean stop on SIGTERM. Prints the
+# image's size. Where no debian:12 image is present (no registry is reachable here) it makes one
+# from Debian's packages with debootstrap. As root, on podman's runc runtime and cgroupfs manager
+# (crun fails on hybrid cgroups), with explicit ulimits (the defaults need a capability these
+# machines lack) and the host's network.
+set -euo pipefail
+cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.."
+image=${STRIDER_IMAGE:-localhost/strider:latest}
+podman=(podman --runtime runc --cgroup-manager cgroupfs)
+limits=(--ulimit nofile=1024:1024 --ulimit nproc=4096:4096 --network host)
+
+missing=()
+for tool in podman debootstrap; do command -v "$tool" >/dev/null || missing+=("$tool"); done
+if ((${#missing[@]} > 0)); then
+  apt-get update -q
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends podman debootstrap runc
+fi
+
+if ! "${podman[@]}" image exists docker.io/library/debian:12; then
+  base=$(mktemp -d)
+  debootstrap --variant=minbase bookworm "$base" >/dev/null
+  # As Debian's own slim image: no package caches or lists, documentation or translations.
+  rm -rf "$base"/var/cache/apt/* "$base"/var/lib/apt/lists/* "$base"/usr/share/doc/* "$base"/usr/share/man/* \
+    "$base"/usr/share/locale/*
+  tar -C "$base" -c . | "${podman[@]}" import - docker.io/library/debian:12 >/dev/null
+  rm -rf "$base"
+fi
+
+# The host's extra CA for npm behind a TLS proxy, and ccache's objects of the builds outside.
+secret=()
+if [[ -s /etc/ssl/certs/ca-certificates.crt ]]; then secret=(--secret id=extra_ca,src=/etc/ssl/certs/ca-certificates.crt); fi
+cache=${CCACHE_DIR:-$HOME/.cache/ccache}
+mkdir -p "$cache"
+began=$(date +%s)
+"${podman[@]}" build --pull=never --format docker "${limits[@]}" "${secret[@]}" -v "$cache:/root/.cache/ccache" \
+  -f docker/Dockerfile -t "$image" .
+echo "docker/build.sh: built $image in $(($(date +%s) - began)) s, $("${podman[@]}" image inspect --format '{{.Size}}' "$image") bytes"
+
+# Run it on free ports, check it, stop it.
+read -r tcp_port http_port < <(/usr/bin/python3 -c '
+import socket
+ports = []
+for _ in range(2):
+    s = socket.socket(); s.bind(("127.0.0.1", 0)); ports.append(s); 
+print(*[s.getsockname()[1] for s in ports])')
+container=$("${podman[@]}" run -d "${limits[@]}" "$image" striderd --host 127.0.0.1 --port "$tcp_port" --http-port "$http_port" --models /models)
+trap '"${podman[@]}" rm -f "$container" >/dev/null 2>&1 || true' EXIT
+get() {
+  exec 3<>"/dev/tcp/127.0.0.1/$http_port"
+  printf 'GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n' "$1" >&3
+  cat <&3
+  exec 3<&-
+}
+for _ in $(seq 100); do get /livez 2>/dev/null | grep -q ' 200 ' && break; sleep 0.1; done
+get /livez | grep -q ' 200 ' || { echo "docker/build.sh: /livez does not answer" >&2; exit 1; }
+get /readyz | grep -q ' 200 ' || { echo "docker/build.sh: /readyz is not 200" >&2; exit 1; }
+get / | grep -q 'src="viewer.js"' || { echo "docker/build.sh: the viewer is not served at /" >&2; exit 1; }
+exec 4<>"/dev/tcp/127.0.0.1/$tcp_port"
+printf '%s\n' '{"id":1,"op":"ik.solve","humanoid":"Little","chain":"left_arm","goal":{"kind":"position","position":[1.1,5.8,1.4]}}' >&4
+read -r -t 10 reply <&4
+exec 4<&-
+[[ $reply == *'"ok":true'* && $reply == *'"reached":true'* ]] || { echo "docker/build.sh: ik.solve answered $reply" >&2; exit 1; }
+[[ $("${podman[@]}" inspect --format '{{.Config.User}}' "$container") == 10001:10001 ]] || { echo "docker/build.sh: not run as 10001" >&2; exit 1; }
+"${podman[@]}" stop --time 10 "$container" >/dev/null
+status=$("${podman[@]}" inspect --format '{{.State.ExitCode}}' "$container")
+[[ $status == 0 ]] || { echo "docker/build.sh: striderd exited $status on SIGTERM" >&2; exit 1; }
+echo "docker/build.sh: $image serves /livez, /readyz, the viewer and ik.solve, and stops on SIGTERM"
