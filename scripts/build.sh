@@ -8,7 +8,9 @@ shift 2
 # build's, the image's and scripts/run.sh's Release builds compile each source once.
 launcher=()
 if command -v ccache >/dev/null; then
-  export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
+  # ccache keys on the locale too: one for every build, on the machine and in the image's.
+  export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1 LANG=C.UTF-8
+  unset LC_ALL LC_CTYPE LC_MESSAGES
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" "${launcher[@]}" "$@"
