@@ -39,3 +39,13 @@ target_link_libraries(strider_motion PUBLIC glm::glm PRIVATE tinyxml2::tinyxml2 
 # Nothing here reads errno, so square roots need no call-out for it on the hot paths.
 target_compile_options(strider_motion PRIVATE -fno-math-errno)
 set_target_properties(strider_motion PROPERTIES OUTPUT_NAME strider_motion POSITION_INDEPENDENT_CODE ON)
+# In the fuzz build the numeric kernels keep their edge coverage but not the tracing of their
+# comparisons (loop bounds, joint counts), which guides a fuzzer nowhere and took half of a
+# gait.report's time. The readers of files (bvh, hanim_x3d, humanoid_xml, humanoid_file) keep it.
+if(STRIDER_FUZZ)
+  set_source_files_properties(
+    src/circle_constraints.cpp src/clip.cpp src/curve.cpp src/foot.cpp src/gait_analysis.cpp
+    src/gait_parameters.cpp src/jacobian_ik.cpp src/joint_limits.cpp src/keyframed_motion.cpp
+    src/limb_ik.cpp src/pose.cpp src/reach_boundary.cpp src/skeleton.cpp src/timed_curve.cpp src/walk.cpp
+    PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+endif()
