@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # docker/build.sh: builds the strider image (docker/Dockerfile) with podman and checks it runs:
 # /livez, /readyz, the viewer at /, one ik.solve over TCP, and a clean stop on SIGTERM. Prints the
-# image's size. Where no debian:12 image is present (no registry is reachable here) it makes one
+# image's size. Then builds docker/compose.yaml's nginx image (docker/nginx.Dockerfile), which
+# docker/compose-check.sh runs. Where no debian:12 image is present (no registry is reachable here) it makes one
 # from Debian's packages with debootstrap. As root, on podman's runc runtime and cgroupfs manager
 # (crun fails on hybrid cgroups), with explicit ulimits (the defaults need a capability these
 # machines lack) and the host's network.
@@ -67,3 +68,7 @@ exec 4<&-
 status=$("${podman[@]}" inspect --format '{{.State.ExitCode}}' "$container")
 [[ $status == 0 ]] || { echo "docker/build.sh: striderd exited $status on SIGTERM" >&2; exit 1; }
 echo "docker/build.sh: $image serves /livez, /readyz, the viewer and ik.solve, and stops on SIGTERM"
+
+nginx_image=localhost/strider-nginx:latest
+"${podman[@]}" build --pull=never --format docker "${limits[@]}" -f docker/nginx.Dockerfile -t "$nginx_image" docker
+echo "docker/build.sh: built $nginx_image, $("${podman[@]}" image inspect --format '{{.Size}}' "$nginx_image") bytes"

@@ -56,6 +56,8 @@ class Nginx {
       upstream << "  server 127.0.0.1:" << replica->http_port() << " max_fails=0;\n";
     }
     upstream << "}\n";
+    // The name docker/nginx.conf proxies to: that upstream.
+    upstream << "map $host $striderd {\n  default striderd;\n}\n";
     upstream.close();
     std::ofstream(directory_ / "listen.conf") << "listen 127.0.0.1:" << port_ << ";\n";
     pid_ = fork();
