@@ -154,19 +154,26 @@ add_test(NAME python_client_example_runs
 set_tests_properties(client_package_builds_a_consumer installed_striderd_serves_the_installed_viewer
   client_examples_run strider_load_reports_the_load python_client_example_runs PROPERTIES LABELS threads)
 
+find_program(NPM npm REQUIRED)
+# npm_packages(TARGET DIRECTORY WHAT): TARGET installs what tests/DIRECTORY/package-lock.json pins
+# (npm ci) into the build tree's DIRECTORY/node_modules, where DIRECTORY's tests find it (NODE_PATH).
+function(npm_packages target directory what)
+  set(prefix ${CMAKE_CURRENT_BINARY_DIR}/${directory})
+  set(stamp ${prefix}/node_modules/.package-lock.json)
+  add_custom_command(OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${prefix}
+    COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${prefix}
+    COMMAND ${NPM} ci --prefix ${prefix} --no-audit --no-fund --loglevel=error
+    DEPENDS ${directory}/package.json ${directory}/package-lock.json
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${directory}
+    COMMENT "npm ci: ${what}")
+  add_custom_target(${target} ALL DEPENDS ${stamp})
+endfunction()
+
 # The web viewer in headless Chromium (Debian's chromium; playwright-core from the npm registry,
 # pinned by tests/web/package-lock.json), served by a striderd on free ports. The screenshot it
 # takes is kept in test-artifacts/.
-find_program(NPM npm REQUIRED)
-set(playwright_stamp ${CMAKE_CURRENT_BINARY_DIR}/web/node_modules/.package-lock.json)
-add_custom_command(OUTPUT ${playwright_stamp}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/web
-  COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${CMAKE_CURRENT_BINARY_DIR}/web
-  COMMAND ${NPM} ci --prefix ${CMAKE_CURRENT_BINARY_DIR}/web --no-audit --no-fund --loglevel=error
-  DEPENDS web/package.json web/package-lock.json
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/web
-  COMMENT "npm ci: playwright-core for the viewer's test")
-add_custom_target(viewer_test_browser_driver ALL DEPENDS ${playwright_stamp})
+npm_packages(viewer_test_browser_driver web "playwright-core for the viewer's test")
 add_test(NAME web_viewer_walks_in_chromium
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_test.cjs $<TARGET_FILE:striderd> ${PROJECT_BINARY_DIR}/web
           ${PROJECT_BINARY_DIR}/test-artifacts/viewer.png)
@@ -176,32 +183,14 @@ set_tests_properties(web_viewer_walks_in_chromium PROPERTIES ENVIRONMENT "NODE_P
 
 # The Kubernetes manifests of deploy/k8s/ against the Kubernetes API's schemas (kubernetes-models,
 # pinned by tests/deploy/package-lock.json).
-set(deploy_dir ${CMAKE_CURRENT_BINARY_DIR}/deploy)
-set(deploy_stamp ${deploy_dir}/node_modules/.package-lock.json)
-add_custom_command(OUTPUT ${deploy_stamp}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${deploy_dir}
-  COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${deploy_dir}
-  COMMAND ${NPM} ci --prefix ${deploy_dir} --no-audit --no-fund --loglevel=error
-  DEPENDS deploy/package.json deploy/package-lock.json
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/deploy
-  COMMENT "npm ci: kubernetes-models for the manifests' test")
-add_custom_target(deploy_test_packages ALL DEPENDS ${deploy_stamp})
+npm_packages(deploy_test_packages deploy "kubernetes-models for the manifests' test")
 add_test(NAME k8s_manifests_valid COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/deploy/k8s_manifests_valid.cjs ${PROJECT_SOURCE_DIR})
-set_tests_properties(k8s_manifests_valid PROPERTIES ENVIRONMENT "NODE_PATH=${deploy_dir}/node_modules")
+set_tests_properties(k8s_manifests_valid PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/deploy/node_modules")
 
 # strider's exports read back by other tools under Node: Khronos's glTF validator and three.js's
 # loaders (pinned by tests/interchange/package-lock.json). Each script of interchange_scripts is a
 # test, run as `node SCRIPT STRIDER MODELS_DIR`.
-set(interchange_dir ${CMAKE_CURRENT_BINARY_DIR}/interchange)
-set(interchange_stamp ${interchange_dir}/node_modules/.package-lock.json)
-add_custom_command(OUTPUT ${interchange_stamp}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${interchange_dir}
-  COMMAND ${CMAKE_COMMAND} -E copy package.json package-lock.json ${interchange_dir}
-  COMMAND ${NPM} ci --prefix ${interchange_dir} --no-audit --no-fund --loglevel=error
-  DEPENDS interchange/package.json interchange/package-lock.json
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/interchange
-  COMMENT "npm ci: three and gltf-validator for the interchange tests")
-add_custom_target(interchange_test_packages ALL DEPENDS ${interchange_stamp})
+npm_packages(interchange_test_packages interchange "three and gltf-validator for the interchange tests")
 set(interchange_scripts
   gltf_validates.cjs  # strider walk/motion --gltf through the glTF validator
   gltf_three.mjs      # a walk's .glb played by three.js against strider's own joint positions
@@ -211,5 +200,5 @@ foreach(script IN LISTS interchange_scripts)
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME interchange_${name}
     COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/interchange/${script} $<TARGET_FILE:strider> ${PROJECT_SOURCE_DIR}/models)
-  set_tests_properties(interchange_${name} PROPERTIES ENVIRONMENT "NODE_PATH=${interchange_dir}/node_modules")
+  set_tests_properties(interchange_${name} PROPERTIES ENVIRONMENT "NODE_PATH=${CMAKE_CURRENT_BINARY_DIR}/interchange/node_modules")
 endforeach()
