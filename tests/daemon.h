@@ -1,7 +1,10 @@
 #pragma once
 // The real striderd as a child process of a test, on free loopback ports (or those given).
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +18,21 @@
 #include <catch2/catch.hpp>
 
 namespace strider::testing {
+
+// A loopback TCP port that nothing listens on now (the kernel's pick; free until somebody takes it).
+inline unsigned short free_port() {
+  const int socket_fd = socket(AF_INET, SOCK_STREAM, 0);
+  REQUIRE(socket_fd >= 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof address;
+  const bool bound = bind(socket_fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0 &&
+                     getsockname(socket_fd, reinterpret_cast<sockaddr*>(&address), &length) == 0;
+  close(socket_fd);
+  REQUIRE(bound);
+  return ntohs(address.sin_port);
+}
 
 // A striderd child process on free ports; SIGTERM and a wait when it goes out of scope.
 class Daemon {

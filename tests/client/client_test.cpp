@@ -8,7 +8,6 @@
 #include <thread>
 #include <vector>
 
-#include <boost/asio/ip/tcp.hpp>
 #include <catch2/catch.hpp>
 
 #include "../daemon.h"
@@ -16,17 +15,12 @@
 
 using namespace strider::client;
 using strider::testing::Daemon;
+using strider::testing::free_port;
 
 namespace {
 
 Endpoint tcp_of(const Daemon& daemon) { return {"127.0.0.1", daemon.tcp_port(), Transport::tcp}; }
 Endpoint ws_of(const Daemon& daemon) { return {"127.0.0.1", daemon.http_port(), Transport::websocket}; }
-
-unsigned short free_port() {
-  boost::asio::io_context io;
-  boost::asio::ip::tcp::acceptor acceptor(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
-  return acceptor.local_endpoint().port();
-}
 
 Json walkers(int count) {
   Json characters = Json::array();

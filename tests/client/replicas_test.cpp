@@ -23,14 +23,9 @@
 
 using namespace strider::client;
 using strider::testing::Daemon;
+using strider::testing::free_port;
 
 namespace {
-
-unsigned short free_port() {
-  boost::asio::io_context io;
-  boost::asio::ip::tcp::acceptor acceptor(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
-  return acceptor.local_endpoint().port();
-}
 
 bool accepts(unsigned short port) {
   boost::asio::io_context io;
