@@ -2,15 +2,14 @@
 # docker/build.sh: builds the strider image (docker/Dockerfile) with podman and checks it runs:
 # /livez, /readyz, the viewer at /, one ik.solve over TCP, and a clean stop on SIGTERM. Prints the
 # image's size. Then builds docker/compose.yaml's nginx image (docker/nginx.Dockerfile), which
-# docker/compose-check.sh runs. Where no debian:12 image is present (no registry is reachable here) it makes one
-# from Debian's packages with debootstrap. As root, on podman's runc runtime and cgroupfs manager
-# (crun fails on hybrid cgroups), with explicit ulimits (the defaults need a capability these
-# machines lack) and the host's network.
+# docker/compose-check.sh runs. Where no debian:12 image is present (no registry is reachable
+# here) it makes one from Debian's packages with debootstrap. As root, with podman as docker/lib.sh
+# runs it, builds on the host's network.
 set -euo pipefail
 cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.."
+source docker/lib.sh
 image=${STRIDER_IMAGE:-localhost/strider:latest}
-podman=(podman --runtime runc --cgroup-manager cgroupfs)
-limits=(--ulimit nofile=1024:1024 --ulimit nproc=4096:4096 --network host)
+limits+=(--network host)
 
 missing=()
 for tool in podman debootstrap; do command -v "$tool" >/dev/null || missing+=("$tool"); done
@@ -40,20 +39,10 @@ began=$(date +%s)
 echo "docker/build.sh: built $image in $(($(date +%s) - began)) s, $("${podman[@]}" image inspect --format '{{.Size}}' "$image") bytes"
 
 # Run it on free ports, check it, stop it.
-read -r tcp_port http_port < <(/usr/bin/python3 -c '
-import socket
-ports = []
-for _ in range(2):
-    s = socket.socket(); s.bind(("127.0.0.1", 0)); ports.append(s); 
-print(*[s.getsockname()[1] for s in ports])')
+read -r tcp_port http_port < <(free_ports 2)
 container=$("${podman[@]}" run -d "${limits[@]}" "$image" striderd --host 127.0.0.1 --port "$tcp_port" --http-port "$http_port" --models /models)
 trap '"${podman[@]}" rm -f "$container" >/dev/null 2>&1 || true' EXIT
-get() {
-  exec 3<>"/dev/tcp/127.0.0.1/$http_port"
-  printf 'GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n' "$1" >&3
-  cat <&3
-  exec 3<&-
-}
+get() { http_get "$http_port" "$1"; }
 for _ in $(seq 100); do get /livez 2>/dev/null | grep -q ' 200 ' && break; sleep 0.1; done
 get /livez | grep -q ' 200 ' || { echo "docker/build.sh: /livez does not answer" >&2; exit 1; }
 get /readyz | grep -q ' 200 ' || { echo "docker/build.sh: /readyz is not 200" >&2; exit 1; }

@@ -4,13 +4,11 @@
 # serves /readyz and spreads WebSocket connections over all three replicas; a crowd streaming
 # through nginx loses no frame while the replica serving one of its streams stops; that replica,
 # started again on a new address, is found again by nginx. Then takes it all down. As root, with
-# podman's runc runtime and cgroupfs manager, the machine's ulimits, and the CNI dnsname plugin for
-# the compose network's DNS.
+# podman as docker/lib.sh runs it and the CNI dnsname plugin for the compose network's DNS.
 set -euo pipefail
 cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.."
+source docker/lib.sh
 project=strider-check
-podman=(podman --runtime runc --cgroup-manager cgroupfs)
-limits=(--ulimit nofile=1024:1024 --ulimit nproc=4096:4096)
 compose=(podman-compose --podman-args "${podman[*]:1}" --podman-run-args "${limits[*]}" -p "$project" -f docker/compose.yaml)
 
 if ! command -v podman-compose >/dev/null || [[ ! -x /usr/lib/cni/dnsname ]]; then
@@ -26,15 +24,11 @@ down() {
 }
 down
 trap down EXIT
-STRIDER_HTTP_PORT=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+STRIDER_HTTP_PORT=$(free_ports 1)
 export STRIDER_HTTP_PORT
 "${compose[@]}" up -d >/dev/null 2>&1 || fail "podman-compose up failed"
 
-get() {  # PATH: an HTTP GET through nginx, its answer within 2 s
-  exec 3<>"/dev/tcp/127.0.0.1/$STRIDER_HTTP_PORT" && printf 'GET %s HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n' "$1" >&3 &&
-    timeout 2 cat <&3
-  exec 3<&-
-}
+get() { http_get "$STRIDER_HTTP_PORT" "$1"; }  # PATH: through nginx
 metric() {  # REPLICA NAME: the sum of a metric's samples on one replica
   "${podman[@]}" exec "${project}_striderd_$1" bash -c 'exec 3<>/dev/tcp/127.0.0.1/7601 &&
     printf "GET /metrics HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n" >&3 && cat <&3' |
@@ -60,13 +54,15 @@ for replica in 1 2 3; do
 done
 echo "docker/compose-check.sh: 4,800 ik.solve through nginx over 3 replicas, $(field "$report" replies_per_s) replies/s"
 
-# A crowd of 3 streams for 8 s; after 3 s the replica of one of them stops (SIGTERM, drain).
+# A crowd of 3 streams for 8 s; once they run, the replica of one of them stops (SIGTERM, drain).
 load stream --connections 3 --characters 50 --fps 30 --seconds 8 >/tmp/$project-stream.json &
 streaming=$!
-sleep 3
 lost=
-for replica in 1 2 3; do
-  if (($(metric "$replica" strider_streams) > 0)); then lost=$replica; break; fi
+for _ in $(seq 10); do
+  sleep 0.5
+  for replica in 1 2 3; do
+    if (($(metric "$replica" strider_streams) > 0)); then lost=$replica; break 2; fi
+  done
 done
 [[ -n $lost ]] || fail "no replica serves a stream"
 "${podman[@]}" stop --time 10 "${project}_striderd_$lost" >/dev/null 2>&1
