@@ -217,8 +217,13 @@ TEST_CASE("keyframed motion frames allocate nothing", "[keyframed]") {
 
 // Stream frames: made through the protocol, as the server makes them.
 
-TEST_CASE("a stream's frames allocate nothing once its buffer has held one", "[stream]") {
+TEST_CASE("a stream's frames allocate nothing once its buffers have held one", "[stream]") {
   strider::protocol::Service service;
+  struct InTurn final : strider::protocol::Workers {
+    void run(std::size_t count, const std::function<void(std::size_t)>& piece) override {
+      for (std::size_t k = 0; k < count; ++k) piece(k);
+    }
+  } workers;
   class Host final : public strider::protocol::StreamHost {
    public:
     std::size_t stream_count() const override { return stream ? 1 : 0; }
@@ -240,6 +245,17 @@ TEST_CASE("a stream's frames allocate nothing once its buffer has held one", "[s
     const long before = allocations.load();
     for (std::uint64_t n = 1; n < 600; ++n) host.stream->write_frame(1, n, frame);
     CHECK(allocations.load() == before);
+    // Frames made ahead: the frame written and the one made ahead swap buffers.
+    for (std::uint64_t n = 600; n < 602; ++n) {
+      host.stream->write_ahead(1, n, workers);
+      host.stream->write_frame(1, n, frame);
+    }
+    const long before_ahead = allocations.load();
+    for (std::uint64_t n = 602; n < 1200; ++n) {
+      host.stream->write_ahead(1, n, workers);
+      host.stream->write_frame(1, n, frame);
+    }
+    CHECK(allocations.load() == before_ahead);
   }
 }
 

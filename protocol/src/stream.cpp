@@ -143,7 +143,7 @@ std::size_t WalkStream::memory_bytes() const {
       bytes += sizeof(motion::Walk) + shared_count_bytes + character.walk->memory_bytes();
     }
   }
-  return bytes + (layout_.encoding == FrameEncoding::json ? json_bound_ : binary_size_);
+  return bytes + 2 * (layout_.encoding == FrameEncoding::json ? json_bound_ : binary_size_);
 }
 
 WalkStream::WalkStream(std::vector<Character> characters, StreamTiming timing, FrameLayout layout)
@@ -178,6 +178,7 @@ void WalkStream::characters_changed() {
     }
   }
   if (layout_.encoding == FrameEncoding::delta) keyframe_next_ = true;  // the walks' shared tracks have changed
+  ahead_of_.reset();  // made of the characters before
 }
 
 WalkStream::~WalkStream() = default;
@@ -187,13 +188,48 @@ WalkStream& WalkStream::operator=(WalkStream&&) noexcept = default;
 std::size_t WalkStream::character_count() const { return characters_.size(); }
 
 void WalkStream::write_frame(std::uint32_t id, std::uint64_t frame, std::string& out) {
+  if (ahead_of_ == std::pair(id, frame)) {
+    out.swap(ahead_);
+    ahead_of_.reset();
+    return;
+  }
+  forget_ahead();
+  make_frame(id, frame, out, nullptr);
+}
+
+void WalkStream::write_ahead(std::uint32_t id, std::uint64_t frame, Workers& workers) {
+  if (ahead_of_ == std::pair(id, frame)) return;
+  forget_ahead();
+  make_frame(id, frame, ahead_, &workers);
+  ahead_of_ = {id, frame};
+}
+
+void WalkStream::forget_ahead() {
+  if (!ahead_of_) return;
+  ahead_of_.reset();
+  keyframe_next_ = true;  // a delta frame's: the frame made ahead, its base, is not sent
+}
+
+// Each walk sampled and its rotations encoded, then each character placed, in pieces of
+// `piece_size` (run by `workers` when given); then the frame.
+void WalkStream::make_frame(std::uint32_t id, std::uint64_t frame, std::string& out, Workers* workers) {
+  constexpr std::size_t piece_size = 32;  // walks: ≈ 0.2 ms, what a helper is waited for at most
+  const auto in_pieces = [workers](std::size_t count, const auto& each) {
+    const std::function<void(std::size_t)> piece = [&](std::size_t k) {
+      for (std::size_t i = k * piece_size; i < std::min(count, (k + 1) * piece_size); ++i) each(i);
+    };
+    const std::size_t pieces = (count + piece_size - 1) / piece_size;
+    if (workers != nullptr) return workers->run(pieces, piece);
+    for (std::size_t k = 0; k < pieces; ++k) piece(k);
+  };
   const bool keyframe = layout_.encoding == FrameEncoding::delta && keyframe_due();
   const double time = time_of(frame);
-  for (const std::size_t source : walk_sources_) {
-    characters_[source].sample(time);
-    encode_rotations(characters_[source], keyframe);
-  }
-  for (std::size_t c = 0; c < characters_.size(); ++c) place(characters_[c], characters_[sample_source_[c]]);
+  in_pieces(walk_sources_.size(), [&](std::size_t i) {
+    Character& source = characters_[walk_sources_[i]];
+    source.sample(time);
+    encode_rotations(source, keyframe);
+  });
+  in_pieces(characters_.size(), [&](std::size_t c) { place(characters_[c], characters_[sample_source_[c]]); });
   switch (layout_.encoding) {
     case FrameEncoding::json: return write_json(id, frame, out);
     case FrameEncoding::binary: return write_binary(id, frame, out);

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <catch2/catch.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -255,8 +256,102 @@ TEST_CASE("stream.update changes the gait from the next frame on, without a jump
   }
 }
 
+// Runs the pieces on two threads, the odd ones on a second, as a transport's pool might.
+class TwoThreads final : public Workers {
+ public:
+  void run(std::size_t count, const std::function<void(std::size_t)>& piece) override {
+    std::thread odd([&] {
+      for (std::size_t k = 1; k < count; k += 2) piece(k);
+    });
+    for (std::size_t k = 0; k < count; k += 2) piece(k);
+    odd.join();
+    pieces += count;
+  }
+  std::size_t pieces = 0;
+};
+
+json crowd_of_own_walks(int characters) {
+  json crowd = json::array();
+  for (int c = 0; c < characters; ++c) {
+    crowd.push_back({{"humanoid", "Little"}, {"start", {3 * c, 0}}, {"gait", {{"velocity", 4.0 + 0.01 * (c % 50)}}}});
+  }
+  return crowd;
+}
+
+TEST_CASE("frames made ahead on two threads are the frames made when written", "[protocol][stream]") {
+  Service service;
+  Host host;
+  TwoThreads workers;
+  for (const char* encoding : {"json", "binary", "delta"}) {
+    INFO(encoding);
+    json request = stream_request(crowd_of_own_walks(100));  // 50 walks, in pieces
+    request["encoding"] = encoding;
+    const auto written = result_of(service, host, request).at("stream").get<std::uint32_t>();
+    const auto ahead = result_of(service, host, request).at("stream").get<std::uint32_t>();
+    const auto frame_of = [&](std::uint32_t id, std::uint64_t frame) {
+      std::string out;
+      host.streams.at(id)->write_frame(written, frame, out);  // both under one id: the same bytes
+      return out;
+    };
+    for (std::uint64_t frame : {0u, 1u, 2u, 5u, 6u, 90u}) {
+      host.streams.at(ahead)->write_ahead(written, frame, workers);
+      CHECK(frame_of(ahead, frame) == frame_of(written, frame));
+    }
+  }
+  CHECK(workers.pieces > 0);
+}
+
+TEST_CASE("a frame made ahead is forgotten when the characters change or another frame is written", "[protocol][stream]") {
+  Service service;
+  Host host;
+  TwoThreads workers;
+  // Made ahead for frame 91, then the first character's gait changed: the third, which shared its
+  // walk, now has a walk of its own, sampled for frame 91 as in the stream not made ahead.
+  for (const char* encoding : {"json", "binary", "delta"}) {
+    INFO(encoding);
+    json request = stream_request(json::array({{{"humanoid", "Little"}}, {{"humanoid", "Little"}, {"gait", {{"velocity", 5.0}}}},
+                                               {{"humanoid", "Little"}, {"start", {3, 0}}}}));
+    request["encoding"] = encoding;
+    const auto written = result_of(service, host, request).at("stream").get<std::uint32_t>();
+    const auto ahead = result_of(service, host, request).at("stream").get<std::uint32_t>();
+    std::string out;
+    for (const std::uint32_t id : {written, ahead}) host.streams.at(id)->write_frame(written, 90, out);
+    host.streams.at(ahead)->write_ahead(written, 91, workers);
+    for (const std::uint32_t id : {written, ahead}) {
+      host.next_frame[id] = 91;
+      result_of(service, host, {{"op", "stream.update"}, {"stream", id}, {"character", 0}, {"gait", {{"velocity", 8.0}}}});
+    }
+    std::string from_written;
+    host.streams.at(written)->write_frame(written, 91, from_written);
+    host.streams.at(ahead)->write_frame(written, 91, out);
+    CHECK(out == from_written);
+  }
+  // Delta frames: frame 11 made ahead but frame 12 written instead. Frame 12 is a keyframe, and
+  // the frames sent decode as the binary frames do.
+  json request = stream_request(crowd_of_own_walks(3));
+  request["encoding"] = "delta";
+  const auto delta = result_of(service, host, request).at("stream").get<std::uint32_t>();
+  request["encoding"] = "binary";
+  const auto binary = result_of(service, host, request).at("stream").get<std::uint32_t>();
+  strider::client::FrameDecoder decoder;
+  for (std::uint64_t frame = 0; frame < 14; ++frame) {
+    if (frame == 11) {
+      host.streams.at(delta)->write_ahead(delta, frame, workers);
+      continue;
+    }
+    const std::string sent = host.frame(delta, frame);
+    CHECK(((read_at<std::uint16_t>(sent, 6) & 4u) != 0) == (frame == 0 || frame == 12));
+    const strider::client::Frame decoded = decoder.decode(sent, true);
+    const strider::client::Frame expected = strider::client::decode_frame(host.frame(binary, frame), true);
+    REQUIRE(decoded.characters.size() == expected.characters.size());
+    for (std::size_t c = 0; c < expected.characters.size(); ++c) {
+      CHECK(decoded.characters[c].rotations == expected.characters[c].rotations);
+    }
+  }
+}
+
 // memory_bytes counts each character's own walk (its curves, and the walks of its gait changes),
-// its walk spec, poses and encoded rotations, and one frame; not the shared skeletons.
+// its walk spec, poses and encoded rotations, and two frames (one made ahead); not the shared skeletons.
 TEST_CASE("a stream's memory is about one walk's per character, and grows with its gait changes", "[protocol][stream][memory]") {
   Service service;
   Host host;
@@ -281,9 +376,9 @@ TEST_CASE("a stream's memory is about one walk's per character, and grows with i
     host.next_frame[7] = 120 * (i + 1);
     result_of(service, host, {{"op", "stream.update"}, {"stream", 7}, {"gait", {{"step_frequency", 120 - 5 * i}}}});
   }
-  // Each change adds a walk; the character's poses and frame (about a third of a walk) stay one.
+  // Each change adds a walk; the character's poses and frames (about half a walk) stay one.
   const double changed = static_cast<double>(host.streams.at(7)->memory_bytes()) / static_cast<double>(one);
-  CHECK(changed > 3.5);
+  CHECK(changed > 3.2);
   CHECK(changed < 6.5);
 }
 

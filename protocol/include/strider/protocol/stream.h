@@ -9,10 +9,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace strider::protocol {
@@ -34,6 +36,15 @@ struct StreamTiming {
   std::optional<std::uint64_t> end_frame;  // the frame at which it finishes, exclusive; none: endless
 };
 
+// Runs pieces of work independent of each other, on other threads too where it has them: the
+// transport's, for posing a big crowd on every core.
+class Workers {
+ public:
+  virtual ~Workers() = default;
+  // Runs piece(0) ... piece(count - 1), each once, and returns when all have run.
+  virtual void run(std::size_t count, const std::function<void(std::size_t)>& piece) = 0;
+};
+
 class WalkStream {
  public:
   struct Character;  // a humanoid, its walk, and the poses it is sampled into
@@ -53,11 +64,17 @@ class WalkStream {
   // A delta frame is against the frame written before it, whatever its number: the transport must
   // send every delta frame written.
   void write_frame(std::uint32_t id, std::uint64_t frame, std::string& out);
+  // Makes frame `frame` ahead of its writing, in pieces run by `workers` (posing and encoding each
+  // walk): the transport does it in the wait before the frame is due, and write_frame then only
+  // hands it over, so that a crowd's frames leave on time however long they take to make. A frame
+  // made ahead and not written (another written instead, or the characters changed) is forgotten;
+  // the delta frame after it is a keyframe, its base never having been sent.
+  void write_ahead(std::uint32_t id, std::uint64_t frame, Workers& workers);
 
   // An estimate of the heap bytes the stream holds: its walks, each once however many characters
   // share it, with the walks of every gait of its changes; each character's walk spec, poses,
-  // workspaces and encoded rotations; and one frame of its largest size, as the buffer it is written
-  // into. Not the skeletons, clips and humanoids it shares with the server, nor allocator overheads.
+  // workspaces and encoded rotations; and two frames of their largest size, as the buffers they are
+  // written into (one made ahead). Not the skeletons, clips and humanoids it shares with the server, nor allocator overheads.
   // Two walks of the stream that share the gaits before a change (a change to one character of a
   // walk) count those gaits twice.
   std::size_t memory_bytes() const;
@@ -68,6 +85,8 @@ class WalkStream {
   void characters_changed();
 
  private:
+  void make_frame(std::uint32_t id, std::uint64_t frame, std::string& out, Workers* workers);
+  void forget_ahead();
   void place(Character& character, const Character& source);
   bool keyframe_due() const;
   void encode_rotations(Character& source, bool keyframe) const;
@@ -80,6 +99,9 @@ class WalkStream {
   std::vector<std::size_t> walk_sources_;   // the first character of each walk
   std::size_t json_bound_ = 0;   // bytes a JSON frame may take at most
   std::size_t binary_size_ = 0;  // bytes of a binary frame; for delta frames, of a frame at most
+  // The frame made ahead, and for which stream id.
+  std::string ahead_;
+  std::optional<std::pair<std::uint32_t, std::uint64_t>> ahead_of_;
   StreamTiming timing_;
   FrameLayout layout_;
   // Delta frames: the frame written last (a delta frame's base), frames since the last keyframe, and
