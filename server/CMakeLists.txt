@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 
 add_executable(striderd
   src/gait_report_page.cpp
+  src/helping_workers.cpp
   src/main.cpp
   src/metrics.cpp
   src/server.cpp

@@ -16,6 +16,8 @@
 #include <boost/asio.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "helping_workers.h"
+
 namespace strider::server {
 namespace {
 
@@ -68,6 +70,10 @@ struct StreamState {
   std::string writing;          // the frame being written; the two swap, so frames allocate nothing
   bool queued = false;
   bool ended = false;
+  // The tick waits for the frame it sent to be written before it makes the next (write_ahead): the
+  // writer wakes it, saying it was `written`.
+  bool make_next_when_written = false;
+  bool written = false;
   std::uint64_t sent = 0;
   std::uint64_t dropped = 0;
   asio::steady_timer ticker;
@@ -303,6 +309,10 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
         ec = co_await write(stream.writing, binary ? Payload::binary : Payload::text);
         queued(-static_cast<std::int64_t>(stream.writing.size()));
         if (!ec) state_->metrics.frame_sent();
+        if (std::exchange(stream.make_next_when_written, false)) {
+          stream.written = true;
+          stream.ticker.cancel();
+        }
       } else {
         ec = co_await write(next.text, Payload::text);
         reply_bytes_ -= next.text.size();
@@ -341,6 +351,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
       co_await stream->ticker.async_wait(with_error(ec));
       if (stream->ended) co_return;
     }
+    write_ahead(*stream);  // the clock begins at the first frame, which is made before
     stream->first_due = Clock::now();
     for (;;) {
       const auto due = stream->first_due + seconds(static_cast<double>(stream->next_frame - timing.first_frame) / timing.fps);
@@ -348,6 +359,11 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
       error_code ec;
       co_await stream->ticker.async_wait(with_error(ec));
       if (stream->ended) co_return;
+      stream->make_next_when_written = false;
+      if (std::exchange(stream->written, false)) {
+        write_ahead(*stream);
+        continue;
+      }
       if (timing.end_frame && stream->next_frame >= *timing.end_frame) {
         end_stream(*stream, "finished");
         co_return;
@@ -360,8 +376,19 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
       }
       push_frame(*stream);
       ++stream->next_frame;
+      stream->make_next_when_written = true;
       if (close_if_behind(now)) co_return;
     }
+  }
+
+  // The next frame, made in the wait before it is due once the writer has written the frame before
+  // (its write not held up by the making): its tick then only hands it over, so a crowd's frames
+  // leave on time. Made on every thread of the pool that is free to help.
+  void write_ahead(StreamState& stream) {
+    const protocol::StreamTiming& timing = stream.stream->timing();
+    if (timing.end_frame && stream.next_frame >= *timing.end_frame) return;
+    if (!workers_) workers_ = std::make_shared<HelpingWorkers>(state_->io.get_executor(), state_->threads - 1);
+    stream.stream->write_ahead(stream.id, stream.next_frame, *workers_);
   }
 
   void skip_overdue(StreamState& stream, Clock::duration late) {
@@ -388,7 +415,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
 
   void push_frame(StreamState& stream) {
     if (stream.queued && stream.stream->encoding() == protocol::FrameEncoding::delta) {
-      ++stream.dropped;  // a delta frame is against the one before it, which must go out: this one is not made
+      ++stream.dropped;  // a delta frame is against the one before it, which must go out: this one is not sent
       state_->metrics.frames_dropped(1);
       return;
     }
@@ -468,6 +495,7 @@ class Session : public protocol::StreamHost, public std::enable_shared_from_this
   Signal wake_writer_;
   Signal room_;
   Signal writer_finished_;
+  std::shared_ptr<HelpingWorkers> workers_;  // making the streams' frames ahead; made with the first
   asio::steady_timer idle_timer_;
   asio::steady_timer hard_deadline_;
   Clock::time_point last_activity_;
