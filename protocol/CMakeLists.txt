@@ -7,6 +7,7 @@ add_library(strider_protocol
   src/frame_coding.cpp
   src/humanoid_operations.cpp
   src/humanoid_registry.cpp
+  src/json_document.cpp
   src/json_text.cpp
   src/kinematics_operations.cpp
   src/motion_fields.cpp

@@ -46,9 +46,11 @@ target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_
 catch_discover_tests(document_tests)
 
 find_package(Threads REQUIRED)
-add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp)
+add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp protocol/json_document_test.cpp)
 target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents strider::client
   nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
+# json_document_test holds the lean request reader to the general one, both the protocol's own.
+target_include_directories(protocol_tests PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src)
 target_compile_definitions(protocol_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   STRIDER_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 catch_discover_tests(protocol_tests PROPERTIES LABELS threads)
