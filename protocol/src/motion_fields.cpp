@@ -12,8 +12,12 @@ namespace strider::protocol {
 motion::SharedSkeleton humanoid_of(const Object& request, const HumanoidRegistry& humanoids) {
   const Field field = request.required("humanoid");
   motion::SharedSkeleton skeleton = humanoids.find(field.string());
-  if (!skeleton) field.not_found(joined("no humanoid named ", quote(field.string())));
+  if (!skeleton) missing_humanoid(field.string(), field.path());
   return skeleton;
+}
+
+void missing_humanoid(std::string_view name, std::string_view path) {
+  throw Fault{ErrorCode::not_found, joined("no humanoid named ", quote(name)), std::string(path)};
 }
 
 glm::dvec3 vector_of(const Field& field) {

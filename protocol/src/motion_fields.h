@@ -27,6 +27,8 @@ inline constexpr std::array<std::pair<const char*, motion::Limb>, 4> limb_names 
 
 // The humanoid of the request's "humanoid" field; not_found at that field when none has the name.
 motion::SharedSkeleton humanoid_of(const Object& request, const HumanoidRegistry& humanoids);
+// That fault: no humanoid is named `name`, which the field at `path` gave.
+[[noreturn]] void missing_humanoid(std::string_view name, std::string_view path);
 
 // Coordinates, and Euler angles, are at most this large: sums and squares of them stay finite, so
 // every number of a reply does. PROTOCOL.md says so for `vec3`.

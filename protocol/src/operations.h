@@ -4,10 +4,14 @@
 // and becomes the error reply.
 
 #include <initializer_list>
+#include <optional>
+#include <string>
 #include <string_view>
 
 #include "fields.h"
+#include "json_document.h"
 #include "json_text.h"
+#include "strider/motion/limb_ik.h"
 #include "strider/protocol/humanoid_registry.h"
 #include "strider/protocol/options.h"
 #include "strider/protocol/stream.h"
@@ -35,6 +39,20 @@ Json humanoid_load(const Field& request, Context& context);
 Json humanoid_unload(const Field& request, Context& context);
 void pose_fk(const Field& request, Context& context, JsonText& result);
 void ik_solve(const Field& request, Context& context, JsonText& result);
+
+// An ik.solve of the usual shape — a limb by name, one goal, a swivel and options — read by the lean
+// reader (json_document.h) into plain values, with no value tree. Any other shape, and any field the
+// general reader would refuse, reads as nothing: the general reader answers it, or says what is wrong.
+// For what both read, both answers are the same.
+struct LeanIkSolve {
+  std::string humanoid;
+  motion::Limb limb = motion::Limb::left_arm;
+  motion::LimbGoal goal;
+  motion::LimbOptions options;
+  bool swivel_from_pose = false;  // a closest swivel without an angle: the rest pose's
+};
+std::optional<LeanIkSolve> read_lean_ik_solve(const JsonDocument& document);
+void ik_solve(const LeanIkSolve& request, Context& context, JsonText& result);
 Json gait_sample(const Field& request, Context& context);
 Json gait_report(const Field& request, Context& context);
 Json motion_sample(const Field& request, Context& context);

@@ -1,5 +1,9 @@
 #include "strider/protocol/service.h"
 
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cstdint>
 #include <exception>
 #include <memory>
 #include <optional>
@@ -84,21 +88,62 @@ std::string text_of(const Json& reply) {
   return reply.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-// {"id":...,"ok":true,"result":...}, the result returned or written by `operation`.
-std::string success(const Json& id, const OperationEntry& operation, const Field& request, Context& context) {
+// The id as text_of writes it, without its printer for the ids requests usually have.
+void append_id(std::string& reply, const Json& id) {
+  if (id.is_null()) {
+    reply.append("null");
+  } else if (id.is_number_integer()) {
+    std::array<char, 24> digits{};
+    const auto end = id.is_number_unsigned() ? std::to_chars(digits.begin(), digits.end(), id.get<std::uint64_t>()).ptr
+                                             : std::to_chars(digits.begin(), digits.end(), id.get<std::int64_t>()).ptr;
+    reply.append(digits.data(), end);
+  } else if (id.is_string()) {
+    JsonText(reply).string(id.get_ref<const std::string&>());
+  } else {
+    reply.append(text_of(id));
+  }
+}
+
+// {"id":...,"ok":true,"result":...}, the result that `write` writes.
+template <class Write>
+std::string success(const Json& id, Write write) {
   constexpr std::size_t usual_reply_bytes = 512;  // an ik.solve's, in one allocation
   std::string reply;
   reply.reserve(usual_reply_bytes);
   reply.append(R"({"id":)");
-  reply.append(text_of(id)).append(R"(,"ok":true,"result":)");
-  if (operation.written) {
-    JsonText result(reply);
-    operation.written(request, context, result);
-  } else {
-    reply.append(text_of(operation.operation(request, context)));
-  }
+  append_id(reply, id);
+  reply.append(R"(,"ok":true,"result":)");
+  write(reply);
   reply.push_back('}');
   return reply;
+}
+
+std::string success(const Json& id, const OperationEntry& operation, const Field& request, Context& context) {
+  return success(id, [&](std::string& reply) {
+    if (operation.written) {
+      JsonText result(reply);
+      operation.written(request, context, result);
+    } else {
+      reply.append(text_of(operation.operation(request, context)));
+    }
+  });
+}
+
+const OperationEntry& operation_named(std::string_view name) {
+  return *std::find_if(std::begin(operations), std::end(operations), [&](const OperationEntry& entry) { return entry.name == name; });
+}
+
+// The id of the lean reader's request at `index`, as the general reader reads it; none for an id it
+// leaves to the general reader (a number with a fraction or exponent, whose printing differs).
+std::optional<Json> lean_id(const JsonDocument& document, std::optional<std::uint32_t> index) {
+  if (!index) return Json();
+  const JsonDocument::Value& id = document.at(*index);
+  switch (id.kind) {
+    case JsonDocument::Kind::null: return Json();
+    case JsonDocument::Kind::number: return id.integer ? std::optional<Json>(id.whole) : std::nullopt;
+    case JsonDocument::Kind::string: return Json(std::string(id.text));
+    default: return std::nullopt;
+  }
 }
 
 }  // namespace
@@ -110,7 +155,38 @@ struct Request::Read {
   Json id;
   const OperationEntry* operation = nullptr;
   std::optional<Fault> fault;
+  std::optional<LeanIkSolve> lean_ik;  // read by the lean reader; `request` is then empty
 };
+
+namespace {
+
+// A request as the lean reader reads it (operations.h): its id, and the ik.solve.
+struct LeanRequest {
+  Json id;
+  LeanIkSolve ik_solve;
+};
+
+// The request as the lean reader reads it, or none: for the general reader.
+std::optional<LeanRequest> read_lean(std::string_view text, const Limits& limits) {
+  if (text.size() > limits.max_message_bytes) return std::nullopt;
+  thread_local JsonDocument document;
+  if (!document.read(text, limits)) return std::nullopt;
+  std::optional<std::uint32_t> id;
+  std::optional<std::string_view> op;
+  const std::uint32_t end = document.root().end;
+  for (std::uint32_t i = JsonDocument::first_within(0); i < end; i = document.at(i).end) {
+    const JsonDocument::Value& member = document.at(i);
+    if (member.name == "id") id = i;
+    if (member.name == "op" && member.kind == JsonDocument::Kind::string) op = member.text;
+  }
+  if (op != "ik.solve") return std::nullopt;
+  auto id_value = lean_id(document, id);
+  auto ik = read_lean_ik_solve(document);
+  if (!id_value || !ik) return std::nullopt;
+  return LeanRequest{std::move(*id_value), std::move(*ik)};
+}
+
+}  // namespace
 
 Request::Request(std::unique_ptr<Read> read) : read_(std::move(read)) {}
 Request::~Request() = default;
@@ -132,6 +208,12 @@ Service::Service(ServiceOptions options)
 Request Service::read(std::string_view request_json) const {
   try {
     auto read = std::make_unique<Request::Read>();
+    if (auto lean = read_lean(request_json, options_.limits)) {
+      read->id = std::move(lean->id);
+      read->lean_ik = std::move(lean->ik_solve);
+      read->operation = &operation_named("ik.solve");
+      return Request(std::move(read));
+    }
     try {
       Json request = parse_within_limits(request_json, options_.limits);
       read->id = id_of(request);
@@ -155,7 +237,14 @@ Answer Service::answer(Request request, StreamHost* streams) {
     try {
       if (read.fault) throw *read.fault;
       Context context{options_, humanoids_, streams};
-      answer.reply = success(read.id, *read.operation, Field(read.request, "$"), context);
+      if (read.lean_ik) {
+        answer.reply = success(read.id, [&](std::string& reply) {
+          JsonText result(reply);
+          ik_solve(*read.lean_ik, context, result);
+        });
+      } else {
+        answer.reply = success(read.id, *read.operation, Field(read.request, "$"), context);
+      }
       answer.outcome = "ok";
     } catch (const Fault& fault) {
       answer.reply = text_of(failure(read.id, fault));
