@@ -46,7 +46,8 @@ target_compile_definitions(document_tests PRIVATE STRIDER_MODELS_DIR="${PROJECT_
 catch_discover_tests(document_tests)
 
 find_package(Threads REQUIRED)
-add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp protocol/json_document_test.cpp)
+add_executable(protocol_tests protocol/service_test.cpp protocol/stream_test.cpp protocol/json_document_test.cpp
+  protocol/lean_ik_test.cpp)
 target_link_libraries(protocol_tests PRIVATE strider_test_main strider::protocol strider::documents strider::client
   nlohmann_json::nlohmann_json Threads::Threads strider::warnings)
 # json_document_test holds the lean request reader to the general one, both the protocol's own.
