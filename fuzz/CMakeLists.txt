@@ -32,4 +32,8 @@ if(STRIDER_FUZZ OR STRIDER_BUILD_TESTS)
   strider_fuzz_target(humanoid_xml strider::motion)
   strider_fuzz_target(motion_document strider::documents)
   strider_fuzz_target(frame_decoder strider::client)
+  # The lean request reader is the protocol's own (protocol/src), held to the general one by the
+  # agreement the tests use.
+  strider_fuzz_target(lean_reader strider::protocol nlohmann_json::nlohmann_json)
+  target_include_directories(${fuzz_target} PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src ${PROJECT_SOURCE_DIR}/tests/protocol)
 endif()

@@ -1,118 +1,25 @@
-// JsonDocument, the lean reader of requests, against the general one (parse_request): whatever the
-// lean reader reads, the general reads to the same values; whatever the general reads within the
-// lean reader's scope, the lean reads too; neither reads what is not JSON.
+// JsonDocument, the lean reader of requests, against the general one (json_reader_agreement.h);
+// neither reads what is not JSON.
 
 #include "json_document.h"
 
-#include <cmath>
-#include <cstdint>
-#include <optional>
 #include <random>
 #include <string>
 #include <string_view>
 
 #include <catch2/catch.hpp>
 
-#include "fault.h"
-#include "request_text.h"
+#include "json_reader_agreement.h"
 
 namespace {
 
-using strider::protocol::Fault;
-using strider::protocol::Json;
 using strider::protocol::JsonDocument;
 using strider::protocol::Limits;
+using strider::protocol::testing::general_read;
 
-// The document's value at `index` as the general reader's tree, numbers as it types them.
-Json tree_of(const JsonDocument& document, std::uint32_t index) {
-  const JsonDocument::Value& value = document.at(index);
-  switch (value.kind) {
-    case JsonDocument::Kind::null: return nullptr;
-    case JsonDocument::Kind::boolean: return value.truth;
-    case JsonDocument::Kind::number: return value.integer ? Json(value.whole) : Json(value.number);
-    case JsonDocument::Kind::string: return std::string(value.text);
-    case JsonDocument::Kind::array: {
-      Json array = Json::array();
-      for (std::uint32_t i = JsonDocument::first_within(index); i < value.end; i = document.at(i).end) {
-        array.push_back(tree_of(document, i));
-      }
-      CHECK(array.size() == value.size);
-      return array;
-    }
-    case JsonDocument::Kind::object: {
-      Json object = Json::object();
-      for (std::uint32_t i = JsonDocument::first_within(index); i < value.end; i = document.at(i).end) {
-        object[std::string(document.at(i).name)] = tree_of(document, i);
-      }
-      CHECK(object.size() == value.size);
-      return object;
-    }
-  }
-  return nullptr;
-}
-
-std::optional<Json> general_read(std::string_view text, const Limits& limits) {
-  try {
-    return strider::protocol::parse_request(text, limits);
-  } catch (const Fault&) {
-    return std::nullopt;
-  }
-}
-
-// Equal values with equal number types: integers as integers, doubles bit for bit.
-bool same(const Json& a, const Json& b) {
-  if (a.is_number() && b.is_number()) {
-    if (a.is_number_integer() != b.is_number_integer()) return false;
-    if (a.is_number_integer()) return a.get<std::int64_t>() == b.get<std::int64_t>();
-    const double x = a.get<double>();
-    const double y = b.get<double>();
-    return x == y && std::signbit(x) == std::signbit(y);
-  }
-  if (a.type() != b.type() || a.size() != b.size()) return false;
-  if (a.is_object()) {
-    for (auto it = a.begin(); it != a.end(); ++it) {
-      if (!b.contains(it.key()) || !same(it.value(), b.at(it.key()))) return false;
-    }
-    return true;
-  }
-  if (a.is_array()) {
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      if (!same(a[i], b[i])) return false;
-    }
-    return true;
-  }
-  return a == b;
-}
-
-// What the lean reader leaves to the general one though it is JSON within the limits: an object of
-// more than 16 members, a whole number beyond an int64 (here only those the general reader takes as
-// unsigned: the mutated requests have no longer whole numbers), a number that underflows to zero, a
-// byte-order mark.
-bool beyond_lean_scope(const Json& value, std::string_view text) {
-  if (text.starts_with("\xEF\xBB\xBF")) return true;
-  if (value.is_object() && value.size() > 16) return true;
-  if (value.is_number_unsigned() && value.get<std::uint64_t>() > std::uint64_t{INT64_MAX}) return true;
-  if (value.is_number_float() && value.get<double>() == 0.0 && text.find_first_of("eE") != std::string_view::npos) return true;
-  if (value.is_structured()) {
-    for (const Json& within : value) {
-      if (beyond_lean_scope(within, text)) return true;
-    }
-  }
-  return false;
-}
-
-// Checks the two readers agree on `text`.
 void check_agreement(std::string_view text, const Limits& limits = {}) {
   INFO("text: " << text);
-  JsonDocument document;
-  const bool lean = document.read(text, limits);
-  const std::optional<Json> general = general_read(text, limits);
-  if (lean) {
-    REQUIRE(general);
-    CHECK(same(tree_of(document, 0), *general));
-  } else if (general) {
-    CHECK(beyond_lean_scope(*general, text));
-  }
+  CHECK(strider::protocol::testing::readers_agree(text, limits));
 }
 
 }  // namespace

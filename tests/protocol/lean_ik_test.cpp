@@ -1,7 +1,5 @@
-// ik.solve read by the lean reader answers as the general reader does. The general reader's answer
-// to the same request is had by adding an empty "pose" ({} is the rest pose, as no "pose" is), a
-// field the lean reader leaves to the general one; ik.solve reads "pose" last, so it changes no
-// fault either.
+// ik.solve read by the lean reader answers as the general reader does, whose answer to the same
+// request is had by adding an empty "pose" (json_reader_agreement.h).
 
 #include <random>
 #include <string>
@@ -9,16 +7,12 @@
 
 #include <catch2/catch.hpp>
 
+#include "json_reader_agreement.h"
 #include "strider/protocol/service.h"
 
 namespace {
 
-std::string with_empty_pose(std::string_view request) {
-  std::string general(request);
-  const auto brace = general.find('{');
-  if (brace != std::string::npos) general.insert(brace + 1, R"("pose":{},)");
-  return general;
-}
+using strider::protocol::testing::with_empty_pose;
 
 void check_same_answer(strider::protocol::Service& service, std::string_view request) {
   INFO("request: " << request);
