@@ -386,7 +386,8 @@ int main() {
   const StreamTrial json = most_sustained(daemon.tcp_port, false, Walks::shared, {1000, 2000, 4000, 6000, 8000, 10000});
   const StreamTrial binary = most_sustained(daemon.tcp_port, true, Walks::shared, {2500, 5000, 7500, 10000, 15000, 20000, 25000, 30000, 40000});
   const StreamTrial distinct =
-      most_sustained(daemon.tcp_port, true, Walks::distinct, {500, 1000, 1500, 2000, 3000, 4500, 6000, 8000, 10000});
+      most_sustained(daemon.tcp_port, true, Walks::distinct,
+                     {500, 1000, 1500, 2000, 2500, 3000, 3500, 4000, 4500, 5000, 6000, 7000, 8000, 10000});
   const double inprocess = inprocess_frames_per_second();
   const double served = distinct.characters * stream_fps;
   std::printf("in-process generation: %.0f character-frames/s on one thread; a binary stream of characters each of its "
